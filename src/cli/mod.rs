@@ -1,0 +1,63 @@
+//! Argument parsing (clap derive) and dispatch to one module per command.
+
+use clap::{Parser, Subcommand};
+
+mod color;
+mod compare;
+mod eval;
+mod fit;
+mod render;
+mod synth;
+
+/// An error in how the command was called (exit code 2).
+#[derive(Debug)]
+pub struct UsageError(pub String);
+
+impl std::fmt::Display for UsageError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for UsageError {}
+
+/// Fit, compare and evaluate reflection models on measured BRDF data.
+#[derive(Debug, Parser)]
+#[command(name = "brdfkit", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Evaluate a model at the direction pairs of a CSV file.
+    Eval(eval::Args),
+    /// Write synthetic measurements of a model to a CSV file.
+    Synth(synth::Args),
+    /// Fit a model to a measured or synthetic BRDF table.
+    Fit(fit::Args),
+    /// Fit several models to one table and write a report with pictures.
+    Compare(compare::Args),
+    /// Render spheres of a material, or the lecture's figures.
+    Render(render::Args),
+    /// Convert a colour between RGB, HSV, CMY(K), XYZ and spectra.
+    Color(color::Args),
+}
+
+/// Parses the command line.
+pub fn parse() -> Result<Cli, clap::Error> {
+    Cli::try_parse()
+}
+
+/// Runs the parsed command.
+pub fn run(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        Command::Eval(a) => eval::run(a),
+        Command::Synth(a) => synth::run(a),
+        Command::Fit(a) => fit::run(a),
+        Command::Compare(a) => compare::run(a),
+        Command::Render(a) => render::run(a),
+        Command::Color(a) => color::run(a),
+    }
+}

@@ -1,0 +1,1 @@
+//! Colour science from the lecture (placeholder; see issue on colour).

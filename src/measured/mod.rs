@@ -1,0 +1,3 @@
+//! Measured data: sample tables and file formats.
+
+pub mod samples;

@@ -1,0 +1,207 @@
+//! Microfacet distributions and their masking–shadowing terms.
+//!
+//! A distribution is its own type, held by value inside the model (pbrt-v4's
+//! `TrowbridgeReitzDistribution`, Mitsuba's `MicrofacetDistribution`):
+//! [`Distribution::d`] is the normal distribution D(h), normalised so that
+//! ∫ D(h) cos θh dω = 1, and [`Distribution::lambda`] Smith's Λ, from which
+//! G1 = 1/(1 + Λ).
+//!
+//! Guards follow pbrt-v4: D is 0 where cos⁴θh < 1e-16 or tan²θh is infinite,
+//! and the roughness must be > 0 (the models clamp it to ≥ 1e-7).
+
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// The microfacet normal distribution.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Distribution {
+    /// Beckmann (1963): D = exp(−tan²θh / m²) / (π m² cos⁴θh), m the RMS slope.
+    #[default]
+    Beckmann,
+    /// GGX / Trowbridge–Reitz (Walter et al. 2007):
+    /// D = m² / (π cos⁴θh (m² + tan²θh)²).
+    Ggx,
+}
+
+impl Distribution {
+    /// D(h) for cos θh = `cos_h` and roughness `m` > 0.
+    #[inline]
+    #[must_use]
+    pub fn d(self, cos_h: f64, m: f64) -> f64 {
+        let c2 = cos_h * cos_h;
+        let c4 = c2 * c2;
+        if cos_h <= 0.0 || c4 < 1e-16 {
+            return 0.0;
+        }
+        let tan2 = (1.0 - c2).max(0.0) / c2;
+        let m2 = m * m;
+        match self {
+            Distribution::Beckmann => {
+                // log-space: the exponent underflows to exactly 0 for sharp lobes,
+                // never 0·∞.
+                (-tan2 / m2 - (PI * m2 * c4).ln()).exp()
+            }
+            Distribution::Ggx => {
+                let t = m2 + tan2;
+                m2 / (PI * c4 * t * t)
+            }
+        }
+    }
+
+    /// Smith's Λ for a direction with cos θ = `cos_t` (exact forms).
+    ///
+    /// Beckmann: Λ = (erf(a) − 1)/2 + exp(−a²)/(2a√π), a = 1/(m tan θ).
+    /// GGX: Λ = (√(1 + m² tan²θ) − 1)/2.
+    #[inline]
+    #[must_use]
+    pub fn lambda(self, cos_t: f64, m: f64) -> f64 {
+        if cos_t <= 0.0 {
+            return f64::INFINITY;
+        }
+        let c2 = cos_t * cos_t;
+        let tan2 = (1.0 - c2).max(0.0) / c2;
+        if tan2 == 0.0 {
+            return 0.0;
+        }
+        match self {
+            Distribution::Beckmann => {
+                let a = 1.0 / (m * tan2.sqrt());
+                if a > 26.0 {
+                    // erfc(a) and exp(-a²) are below 1e-300: Λ is 0 to double precision.
+                    return 0.0;
+                }
+                0.5 * (-libm::erfc(a) + (-a * a).exp() / (a * PI.sqrt()))
+            }
+            Distribution::Ggx => 0.5 * ((1.0 + m * m * tan2).sqrt() - 1.0),
+        }
+    }
+
+    /// Smith's G1 = 1/(1 + Λ) for one direction.
+    #[inline]
+    #[must_use]
+    pub fn g1(self, cos_t: f64, m: f64) -> f64 {
+        let l = self.lambda(cos_t, m);
+        if l.is_infinite() {
+            0.0
+        } else {
+            1.0 / (1.0 + l)
+        }
+    }
+
+    /// The name used in parameters and reports (`beckmann`, `ggx`).
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Distribution::Beckmann => "beckmann",
+            Distribution::Ggx => "ggx",
+        }
+    }
+}
+
+/// The masking–shadowing term G.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Masking {
+    /// Cook & Torrance (1982) V-cavities:
+    /// G = min(1, 2(n·h)(n·v)/(v·h), 2(n·h)(n·l)/(v·h)).
+    #[default]
+    Vcavity,
+    /// Separable Smith, G = G1(ωi) G1(ωv) with the exact G1 of the chosen D
+    /// (Walter et al. 2007, eq. 23; Mitsuba 3's rough conductor).
+    Smith,
+    /// Height-correlated Smith, G = 1/(1 + Λ(ωi) + Λ(ωv)) (Heitz 2014; pbrt-v4).
+    SmithCorrelated,
+}
+
+impl Masking {
+    /// G for cosines n·l, n·v, n·h and v·h (= l·h).
+    #[inline]
+    #[must_use]
+    pub fn g(self, d: Distribution, m: f64, cos_i: f64, cos_v: f64, cos_h: f64, v_h: f64) -> f64 {
+        match self {
+            Masking::Vcavity => {
+                if v_h <= 0.0 {
+                    return 0.0;
+                }
+                let k = 2.0 * cos_h / v_h;
+                (k * cos_v).min(k * cos_i).min(1.0)
+            }
+            Masking::Smith => d.g1(cos_i, m) * d.g1(cos_v, m),
+            Masking::SmithCorrelated => {
+                let l = d.lambda(cos_i, m) + d.lambda(cos_v, m);
+                if l.is_infinite() {
+                    0.0
+                } else {
+                    1.0 / (1.0 + l)
+                }
+            }
+        }
+    }
+
+    /// The name used in parameters and reports.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Masking::Vcavity => "vcavity",
+            Masking::Smith => "smith",
+            Masking::SmithCorrelated => "smith-correlated",
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// ∫ D(h) cos θh dω over the hemisphere, by Gauss–Legendre-free
+    /// substitution: with u = tan θh the integral is
+    /// 2π ∫₀^∞ D cos θ sin θ dθ; integrate in t = θ with a fine midpoint rule,
+    /// refined near 0 where sharp lobes live (θ = m·s).
+    fn normalisation(d: Distribution, m: f64) -> f64 {
+        let n = 200_000;
+        let mut sum = 0.0;
+        // substitution θ = atan(m·x), x ∈ [0, X]: dθ = m/(1+m²x²) dx
+        let x_max = 2000.0;
+        let dx = x_max / n as f64;
+        for i in 0..n {
+            let x = (i as f64 + 0.5) * dx;
+            let th = (m * x).atan();
+            let jac = m / (1.0 + m * m * x * x);
+            sum += d.d(th.cos(), m) * th.cos() * th.sin() * jac * dx;
+        }
+        2.0 * PI * sum
+    }
+
+    #[test]
+    fn distributions_are_normalised() {
+        for d in [Distribution::Beckmann, Distribution::Ggx] {
+            for m in [0.05, 0.2, 0.5, 1.0] {
+                let s = normalisation(d, m);
+                // GGX's tail beyond x = 2000 holds ≈ 1/(1+x²) ≈ 2.5e-7 of the mass.
+                assert!((s - 1.0).abs() < 1e-5, "{d:?} m={m}: {s}");
+            }
+        }
+    }
+
+    #[test]
+    fn smith_limits() {
+        for d in [Distribution::Beckmann, Distribution::Ggx] {
+            assert_eq!(d.g1(1.0, 0.3), 1.0);
+            assert_eq!(d.g1(0.0, 0.3), 0.0);
+            let g = d.g1(1e-9, 0.3);
+            assert!(g.is_finite() && (0.0..1e-6).contains(&g), "{g}");
+            // Smooth surface: (almost) no masking away from grazing angles;
+            // GGX's long tail leaves Λ = (√(1 + 3e-8) − 1)/2 ≈ 7.5e-9 at 60°.
+            assert!((d.g1(0.5, 1e-4) - 1.0).abs() < 1e-8);
+        }
+    }
+
+    #[test]
+    fn sharp_beckmann_is_finite() {
+        let d = Distribution::Beckmann;
+        assert!(d.d(1.0, 1e-4).is_finite());
+        assert_eq!(d.d(0.99, 1e-4), 0.0);
+        assert_eq!(d.d(1e-5, 1.0), 0.0);
+    }
+}

@@ -1,0 +1,1 @@
+//! Rendering: spheres, plots and reports (placeholder).
