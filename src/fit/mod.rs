@@ -1,1 +1,63 @@
-//! Fitting (placeholder).
+//! Fitting reflection models to sample tables.
+//!
+//! The coefficients ρd and ρs enter every model linearly: for fixed shape
+//! parameters (Phong f; Cook–Torrance m, F0) the best bounded ρd, ρs per
+//! channel are a tiny linear least-squares problem ([`linear`]), so the
+//! solvers search only the shape — one value shared by all channels — after
+//! a coarse log-spaced scan that finds sharp lobes (variable projection,
+//! Golub & Pereyra 1973).
+//!
+//! ```
+//! use brdfkit::fit::{fit, synth, FitConfig};
+//! use brdfkit::models::ModelKind;
+//! use brdfkit::Material;
+//!
+//! let truth = Material::from_args("phong", "rho_d=0.3,rho_s=0.5,f=50").unwrap();
+//! let samples = synth::synthesize(&truth, &synth::SynthConfig { samples: 5000, ..Default::default() }).unwrap();
+//! let report = fit(&samples, ModelKind::Phong, &FitConfig::default()).unwrap();
+//! let brdfkit::fit::ParamValue::Number(f) = report.params["f"] else { panic!() };
+//! assert!((f - 50.0).abs() < 1e-4);
+//! ```
+
+pub mod linear;
+pub mod metric;
+pub(crate) mod polish;
+pub(crate) mod problem;
+pub mod report;
+pub mod solve;
+pub mod synth;
+
+pub use metric::Metric;
+pub use report::{ChannelsJson, FitErrors, FitReport, ParamValue};
+pub use solve::{errors, fit, FitConfig, SolverKind};
+
+use crate::models::ModelKind;
+use crate::{Result, SampleSet};
+
+/// Fits every model in `models` with every solver in `solvers` (Lambert,
+/// which has no shape parameter, once) and returns the reports sorted by the
+/// metric's RMSE, best first.
+pub fn compare(
+    samples: &SampleSet,
+    models: &[ModelKind],
+    solvers: &[SolverKind],
+    config: &FitConfig,
+) -> Result<Vec<FitReport>> {
+    let mut out = Vec::new();
+    for &m in models {
+        let solvers: &[SolverKind] = if m == ModelKind::Lambert {
+            &solvers[..solvers.len().min(1)]
+        } else {
+            solvers
+        };
+        for &s in solvers {
+            let cfg = FitConfig {
+                solver: s,
+                ..config.clone()
+            };
+            out.push(fit(samples, m, &cfg)?);
+        }
+    }
+    out.sort_by(|a, b| a.error.metric_rmse.total_cmp(&b.error.metric_rmse));
+    Ok(out)
+}

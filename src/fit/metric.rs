@@ -1,0 +1,119 @@
+//! Error metrics (DESIGN §7), selectable by name and reported by name.
+//!
+//! Each metric is a weighted least-squares error of a transformed residual:
+//!
+//! | name | residual | reference |
+//! |---|---|---|
+//! | `l2` | √w (R − y) | plain least squares on R |
+//! | `cosine` | √(w·Ω) cos θi (R − y) | Ngan et al. 2005 (Ω: the sample's solid-angle weight where the table carries one) |
+//! | `log` | √w (ln(1 + R cos θi) − ln(1 + y cos θi)) | Löw et al. 2012 |
+//! | `relative` | √w (R − y)/max(y, ε) | relative error, ε = 10⁻⁶·max y |
+//!
+//! w is the table's weight column. All but `log` are linear in R, so the
+//! variable projection of the fitter is exact for them; for `log` the inner
+//! linear solve uses the first-order weights cos θi/(1 + y cos θi) and the
+//! final polish minimises the true log residual.
+
+use serde::{Deserialize, Serialize};
+
+/// An error metric.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Metric {
+    /// Least squares on R.
+    #[default]
+    L2,
+    /// Least squares on R·cos θi (solid-angle weighted through the weight column).
+    Cosine,
+    /// Least squares on ln(1 + R·cos θi).
+    Log,
+    /// Least squares on (R − y)/y.
+    Relative,
+}
+
+impl Metric {
+    /// Every metric.
+    pub const ALL: [Metric; 4] = [Metric::L2, Metric::Cosine, Metric::Log, Metric::Relative];
+
+    /// The metric's name.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Metric::L2 => "l2",
+            Metric::Cosine => "cosine",
+            Metric::Log => "log",
+            Metric::Relative => "relative",
+        }
+    }
+
+    /// The metric called `s`.
+    pub fn parse(s: &str) -> crate::Result<Self> {
+        Metric::ALL
+            .into_iter()
+            .find(|m| m.name() == s.trim())
+            .ok_or_else(|| {
+                crate::Error::param("metric", format!("`{s}` is not one of l2|cosine|log|relative"))
+            })
+    }
+
+    /// True when the residual is linear in R (the projection is exact).
+    #[must_use]
+    pub fn is_linear(self) -> bool {
+        !matches!(self, Metric::Log)
+    }
+
+    /// The transform's floor for the relative metric from the data's maximum.
+    #[must_use]
+    pub fn relative_floor(y_max: f64) -> f64 {
+        (1e-6 * y_max).max(1e-300)
+    }
+
+    /// The least-squares weight of the linearised residual for one value:
+    /// w·(d transform/dR)² at the data value y (exact for the linear metrics).
+    #[inline]
+    #[must_use]
+    pub fn weight(self, w: f64, cos_i: f64, y: f64, floor: f64) -> f64 {
+        match self {
+            Metric::L2 => w,
+            Metric::Cosine => w * cos_i * cos_i,
+            Metric::Log => {
+                let d = cos_i / (1.0 + y * cos_i);
+                w * d * d
+            }
+            Metric::Relative => {
+                let d = 1.0 / y.max(floor);
+                w * d * d
+            }
+        }
+    }
+
+    /// The metric's residual (without √w) for a model value `r` and data `y`.
+    #[inline]
+    #[must_use]
+    pub fn residual(self, r: f64, y: f64, cos_i: f64, floor: f64) -> f64 {
+        match self {
+            Metric::L2 => r - y,
+            Metric::Cosine => (r - y) * cos_i,
+            Metric::Log => (r * cos_i).ln_1p() - (y * cos_i).ln_1p(),
+            Metric::Relative => (r - y) / y.max(floor),
+        }
+    }
+
+    /// d residual / dR at model value `r`.
+    #[inline]
+    #[must_use]
+    pub fn residual_derivative(self, r: f64, y: f64, cos_i: f64, floor: f64) -> f64 {
+        match self {
+            Metric::L2 => 1.0,
+            Metric::Cosine => cos_i,
+            Metric::Log => cos_i / (1.0 + r * cos_i),
+            Metric::Relative => 1.0 / y.max(floor),
+        }
+    }
+}
+
+impl std::fmt::Display for Metric {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}

@@ -1,0 +1,246 @@
+//! The final polish: a few Levenberg–Marquardt steps on every free parameter
+//! at once, on the true residuals.
+//!
+//! The variable-projection search works on Gram matrices, whose error
+//! yy − 2xᵀr + xᵀGx loses digits to cancellation near a perfect fit; and for
+//! the `log` metric its inner solve is only linearised. Starting from that
+//! solution, these steps minimise Σ w·ρ(R, y)² directly (ρ the metric's
+//! residual), with the Jacobian accumulated in one streaming pass (no n × p
+//! matrix): per sample and channel only ρd_c, ρs_c, the log-shape u and F0
+//! are non-zero. ∂/∂u of the specular bases is a central difference in u
+//! (step 10⁻⁵), which changes the rate of convergence, not the fixed point.
+//! Bounds are kept by projection; a parameter that sits on a bound with its
+//! gradient pointing outwards is held there for the step.
+
+use super::metric::Metric;
+use super::problem::Problem;
+use nalgebra::{DMatrix, DVector};
+
+/// The full parameter vector of a polish.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Full {
+    pub rho_d: Vec<f64>,
+    pub rho_s: Vec<f64>,
+    /// ln of the shape parameter (unused for Lambert).
+    pub u: f64,
+    /// Per-channel F0 (Schlick); ignored otherwise.
+    pub f0: Vec<f64>,
+}
+
+/// Which parameters move.
+#[derive(Debug, Clone)]
+pub(crate) struct Free {
+    pub rho_d: Vec<bool>,
+    pub rho_s: Vec<bool>,
+    pub u: bool,
+    /// A shared, free F0.
+    pub f0: bool,
+    pub schlick: bool,
+    pub u_range: (f64, f64),
+}
+
+struct Acc {
+    jtj: DMatrix<f64>,
+    jtr: DVector<f64>,
+    sse: f64,
+}
+
+fn index(nc: usize) -> (usize, usize) {
+    // layout: ρd_0..ρd_{C-1}, ρs_0..ρs_{C-1}, u, F0
+    (2 * nc, 2 * nc + 1)
+}
+
+fn accumulate(pr: &Problem<'_>, metric: Metric, floor: f64, x: &Full, free: &Free, range: std::ops::Range<usize>) -> Acc {
+    let nc = pr.channels();
+    let p = 2 * nc + 2;
+    let (iu, if0) = index(nc);
+    let mut jtj = DMatrix::<f64>::zeros(p, p);
+    let mut jtr = DVector::<f64>::zeros(p);
+    let mut sse = 0.0;
+    let ys = pr.samples.all_values();
+    let w = pr.samples.weight();
+    let cos_i = &pr.samples.pairs().wi_z;
+    let h = 1e-5;
+    let shape = x.u.exp();
+    let (nf, nfp, nfm) = (pr.norm_factor(shape), pr.norm_factor((x.u + h).exp()), pr.norm_factor((x.u - h).exp()));
+    for k in range {
+        if w[k] == 0.0 {
+            continue;
+        }
+        let (s1, s2) = pr.spec_bases(k, shape, nf);
+        let (d1, d2) = if free.u {
+            let (a1, a2) = pr.spec_bases(k, (x.u + h).exp(), nfp);
+            let (b1, b2) = pr.spec_bases(k, (x.u - h).exp(), nfm);
+            ((a1 - b1) / (2.0 * h), (a2 - b2) / (2.0 * h))
+        } else {
+            (0.0, 0.0)
+        };
+        let b0 = pr.b0[k];
+        for c in 0..nc {
+            let (spec, dspec, df0) = if free.schlick {
+                let f0 = x.f0[c];
+                (f0 * s1 + (1.0 - f0) * s2, f0 * d1 + (1.0 - f0) * d2, s1 - s2)
+            } else {
+                (s1, d1, 0.0)
+            };
+            let r_model = x.rho_d[c] * b0 + x.rho_s[c] * spec;
+            let y = ys[c][k];
+            let res = metric.residual(r_model, y, cos_i[k], floor);
+            let dres = metric.residual_derivative(r_model, y, cos_i[k], floor);
+            let wk = w[k];
+            sse += wk * res * res;
+            // non-zero Jacobian entries of this row
+            let idx = [c, nc + c, iu, if0];
+            let jv = [
+                dres * b0,
+                dres * spec,
+                dres * x.rho_s[c] * dspec,
+                dres * x.rho_s[c] * df0,
+            ];
+            for a in 0..4 {
+                if jv[a] == 0.0 {
+                    continue;
+                }
+                jtr[idx[a]] += wk * jv[a] * res;
+                for b in 0..4 {
+                    jtj[(idx[a], idx[b])] += wk * jv[a] * jv[b];
+                }
+            }
+        }
+    }
+    Acc { jtj, jtr, sse }
+}
+
+fn accumulate_all(pr: &Problem<'_>, metric: Metric, floor: f64, x: &Full, free: &Free) -> Acc {
+    let n = pr.samples.len();
+    #[cfg(feature = "parallel")]
+    {
+        use rayon::prelude::*;
+        const CHUNK: usize = 32 * 1024;
+        if n > 2 * CHUNK {
+            let parts: Vec<Acc> = (0..n.div_ceil(CHUNK))
+                .into_par_iter()
+                .map(|i| accumulate(pr, metric, floor, x, free, i * CHUNK..((i + 1) * CHUNK).min(n)))
+                .collect();
+            let mut it = parts.into_iter();
+            // n > 0 here, so there is at least one part
+            let mut acc = it.next().unwrap_or_else(|| accumulate(pr, metric, floor, x, free, 0..0));
+            for a in it {
+                acc.jtj += a.jtj;
+                acc.jtr += a.jtr;
+                acc.sse += a.sse;
+            }
+            return acc;
+        }
+    }
+    accumulate(pr, metric, floor, x, free, 0..n)
+}
+
+/// Runs up to `max_iter` Levenberg–Marquardt steps from `x`; returns the
+/// improved parameters, the final SSE and the number of passes over the data.
+pub(crate) fn polish(pr: &Problem<'_>, metric: Metric, floor: f64, mut x: Full, free: &Free, max_iter: usize) -> (Full, f64, u64) {
+    let nc = pr.channels();
+    let p = 2 * nc + 2;
+    let (iu, if0) = index(nc);
+    let is_free = |i: usize| -> bool {
+        if i < nc {
+            free.rho_d[i]
+        } else if i < 2 * nc {
+            free.rho_s[i - nc]
+        } else if i == iu {
+            free.u
+        } else {
+            free.f0
+        }
+    };
+    let bounds = |i: usize| -> (f64, f64) {
+        if i == iu {
+            free.u_range
+        } else {
+            (0.0, 1.0)
+        }
+    };
+    let get = |x: &Full, i: usize| -> f64 {
+        if i < nc {
+            x.rho_d[i]
+        } else if i < 2 * nc {
+            x.rho_s[i - nc]
+        } else if i == iu {
+            x.u
+        } else {
+            x.f0[0]
+        }
+    };
+    let set = |x: &mut Full, i: usize, v: f64| {
+        if i < nc {
+            x.rho_d[i] = v;
+        } else if i < 2 * nc {
+            x.rho_s[i - nc] = v;
+        } else if i == iu {
+            x.u = v;
+        } else {
+            x.f0.iter_mut().for_each(|f| *f = v);
+        }
+    };
+    let mut passes = 1u64;
+    let mut acc = accumulate_all(pr, metric, floor, &x, free);
+    let mut lambda = 1e-9;
+    for _ in 0..max_iter {
+        if acc.sse == 0.0 {
+            break;
+        }
+        // active set: free, and not pinned at a bound by an outward gradient
+        let active: Vec<usize> = (0..p)
+            .filter(|&i| is_free(i) && acc.jtj[(i, i)] > 0.0)
+            .filter(|&i| {
+                let (lo, hi) = bounds(i);
+                let v = get(&x, i);
+                let g = acc.jtr[i]; // descent direction is −g
+                !((v <= lo && g > 0.0) || (v >= hi && g < 0.0))
+            })
+            .collect();
+        if active.is_empty() {
+            break;
+        }
+        let k = active.len();
+        let mut improved = false;
+        for _ in 0..8 {
+            let mut a = DMatrix::<f64>::zeros(k, k);
+            let mut b = DVector::<f64>::zeros(k);
+            for (pi, &i) in active.iter().enumerate() {
+                b[pi] = -acc.jtr[i];
+                for (qi, &j) in active.iter().enumerate() {
+                    a[(pi, qi)] = acc.jtj[(i, j)];
+                }
+                a[(pi, pi)] *= 1.0 + lambda;
+            }
+            let Some(step) = a.cholesky().map(|c| c.solve(&b)) else {
+                lambda *= 100.0;
+                continue;
+            };
+            let mut xn = x.clone();
+            for (pi, &i) in active.iter().enumerate() {
+                let (lo, hi) = bounds(i);
+                set(&mut xn, i, (get(&x, i) + step[pi]).clamp(lo, hi));
+            }
+            if xn == x {
+                break;
+            }
+            let an = accumulate_all(pr, metric, floor, &xn, free);
+            passes += 1;
+            if an.sse.is_finite() && an.sse <= acc.sse {
+                let rel = (acc.sse - an.sse) / acc.sse.max(f64::MIN_POSITIVE);
+                x = xn;
+                acc = an;
+                lambda = (lambda / 10.0).max(1e-12);
+                improved = rel > 1e-14;
+                break;
+            }
+            lambda *= 10.0;
+        }
+        if !improved {
+            break;
+        }
+    }
+    (x, acc.sse, passes)
+}

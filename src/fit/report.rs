@@ -1,0 +1,83 @@
+//! [`FitReport`]: what a fit found, how well it fits and what it cost.
+
+use crate::models::{Material, ModelKind};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// A parameter value in a report: a shape parameter is a number, a
+/// per-channel coefficient an array in channel order, an option a word.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum ParamValue {
+    /// A scalar (f, m, or a coefficient of a single-channel table).
+    Number(f64),
+    /// One value per channel.
+    Channels(Vec<f64>),
+    /// An option (`lobe`, `d`, …).
+    Word(String),
+}
+
+/// The channel layout in a report: `null` (mono), `["r","g","b"]`, or
+/// `{"lambda_nm": [...]}`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum ChannelsJson {
+    /// RGB (or other named channels).
+    Names(Vec<String>),
+    /// Spectral bands.
+    Spectral {
+        /// Band wavelengths in nm.
+        lambda_nm: Vec<f64>,
+    },
+}
+
+/// Error measures of a fit (DESIGN §7).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+pub struct FitErrors {
+    /// RMSE in the fit's metric.
+    pub metric_rmse: f64,
+    /// Plain (weighted) RMSE of R in 1/sr.
+    pub rmse: f64,
+    /// RMSE divided by the RMS of the data.
+    pub relative_rmse: f64,
+    /// Largest absolute error of R.
+    pub max_abs: f64,
+}
+
+/// The result of one fit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FitReport {
+    /// Model family name (`lambert`, `phong`, `cook-torrance`).
+    pub model: ModelKind,
+    /// Fitted (and fixed) parameters and options, by name.
+    pub params: BTreeMap<String, ParamValue>,
+    /// Channel layout of the coefficients.
+    pub channels: Option<ChannelsJson>,
+    /// Metric name.
+    pub metric: String,
+    /// Outer solver name.
+    pub solver: String,
+    /// Error measures.
+    pub error: FitErrors,
+    /// Whether the solver met its tolerance.
+    pub converged: bool,
+    /// Outer-solver iterations (scan included).
+    pub iterations: u64,
+    /// Model evaluations over the whole table (each costs one pass).
+    pub evaluations: u64,
+    /// Wall time of the fit in seconds (geometry precomputation included,
+    /// file reading excluded).
+    pub seconds: f64,
+    /// (elapsed seconds, metric RMSE) after each iteration.
+    pub trace: Vec<[f64; 2]>,
+    /// Remarks: undetermined parameters, bounds hit, skipped samples.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub notes: Vec<String>,
+    /// Parameters the data do not determine (e.g. `f` when ρs = 0).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub undetermined: Vec<String>,
+    /// Number of samples (direction pairs) fitted.
+    pub samples: usize,
+    /// The fitted model, ready to evaluate.
+    pub material: Material,
+}
