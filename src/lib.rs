@@ -42,6 +42,7 @@
 pub mod brdf;
 pub mod colour;
 pub mod error;
+pub mod fastmath;
 pub mod fresnel;
 pub mod geometry;
 pub mod io;

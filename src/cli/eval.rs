@@ -1,10 +1,62 @@
-//! `brdfkit eval` (not implemented yet).
+//! `brdfkit eval`: a model evaluated at the direction pairs of a CSV file.
+
+use anyhow::Context;
+use brdfkit::measured::queries;
+use brdfkit::spectrum::RGB_WAVELENGTHS_NM;
+use brdfkit::{Brdf, Material};
+use std::io::Write;
+use std::path::PathBuf;
 
 /// Arguments of `brdfkit eval`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+#[command(after_help = "\
+Examples:
+  brdfkit eval --model phong --params rho_d=0.3,rho_s=0.5,f=50 queries.csv
+  brdfkit eval --model cook-torrance \\
+      --params rho_d=0,rho_s=1,m=0.2,d=ggx,g=smith,fresnel=conductor,eta=0.2,k=3 queries.csv
+
+QUERIES.csv has a header with theta_i, phi_i, theta_v, phi_v in radians (or the
+same names with _deg), optionally lambda_nm; other columns are copied through.
+θ ∈ [0, π] is accepted: a direction on or below the horizon gives 0.
+The output is the input CSV with a `value` column (1/sr) appended — or `r, g, b`
+when a coefficient is RGB and there is no lambda_nm column.
+
+Parameters: rho_d, rho_s, f, m, f0, eta, k (an RGB value is r:g:b) and the
+options lobe=mirror|halfway, norm=energy|none, d=beckmann|ggx,
+g=vcavity|smith|smith-correlated, fresnel=schlick|dielectric|conductor.")]
+pub struct Args {
+    /// Model: lambert, phong or cook-torrance.
+    #[arg(long)]
+    model: String,
+    /// Parameters and options, `k=v,k=v`.
+    #[arg(long, default_value = "")]
+    params: String,
+    /// CSV of direction pairs.
+    queries: PathBuf,
+}
 
 /// Runs `brdfkit eval`.
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("`eval` is not implemented yet")
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let material = Material::from_args(&args.model, &args.params)
+        .with_context(|| format!("model {}", args.model))?;
+    let q = queries::read(&args.queries)?;
+    let stdout = std::io::stdout();
+    let mut out = std::io::BufWriter::new(stdout.lock());
+    let rgb = material.is_rgb() && q.lambda_nm.is_none();
+    writeln!(out, "{},{}", q.header, if rgb { "r,g,b" } else { "value" })?;
+    for k in 0..q.lines.len() {
+        let at = |l: f64| material.eval(l, q.phi_i[k], q.theta_i[k], q.phi_v[k], q.theta_v[k]);
+        if rgb {
+            let [r, g, b] = RGB_WAVELENGTHS_NM.map(at);
+            writeln!(out, "{},{r},{g},{b}", q.lines[k])?;
+        } else {
+            let l = q
+                .lambda_nm
+                .as_ref()
+                .map_or(brdfkit::spectrum::MONO_WAVELENGTH_NM, |l| l[k]);
+            writeln!(out, "{},{}", q.lines[k], at(l))?;
+        }
+    }
+    out.flush()?;
+    Ok(())
 }

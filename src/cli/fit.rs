@@ -1,10 +1,115 @@
-//! `brdfkit fit` (not implemented yet).
+//! `brdfkit fit`: fit a model to a table and report parameters and errors.
+
+use anyhow::Context;
+use brdfkit::fit::{fit, FitConfig, FitReport, Metric, ParamValue, SolverKind};
+use brdfkit::measured::{load_samples, LoadOptions};
+use brdfkit::models::{ModelKind, Params};
+use std::io::Write;
+use std::path::PathBuf;
+use std::time::Instant;
 
 /// Arguments of `brdfkit fit`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+#[command(after_help = "\
+Examples:
+  brdfkit fit phong.csv --model phong --json
+  brdfkit fit ../shared/data/cornell/krylon_blue.astm --model cook-torrance
+  brdfkit fit blue.binary --model phong --fix lobe=halfway --metric cosine --max-theta 80
+
+FILE may be CSV, MERL .binary, ASTM .astm or EXR (detected by extension and
+content). --fix takes options and fixed values (k=v,…), which are not optimised.
+Metrics: l2 (on R), cosine (on R·cos θi, solid-angle weighted), log
+(on ln(1 + R·cos θi)), relative. Solvers: brent (default), nelder-mead.")]
+pub struct Args {
+    /// The table to fit.
+    file: PathBuf,
+    /// Model: lambert, phong or cook-torrance.
+    #[arg(long)]
+    model: String,
+    /// Error metric: l2, cosine, log or relative.
+    #[arg(long, default_value = "l2")]
+    metric: String,
+    /// Drop samples with θi or θv beyond this many degrees.
+    #[arg(long)]
+    max_theta: Option<f64>,
+    /// Fixed parameters and options, `k=v,…`.
+    #[arg(long, default_value = "")]
+    fix: String,
+    /// Outer solver: brent or nelder-mead.
+    #[arg(long, default_value = "brent")]
+    solver: String,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+fn usage(e: impl std::fmt::Display) -> anyhow::Error {
+    anyhow::Error::new(super::UsageError(e.to_string()))
+}
 
 /// Runs `brdfkit fit`.
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("`fit` is not implemented yet")
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let t0 = Instant::now();
+    let model = ModelKind::parse(&args.model).map_err(usage)?;
+    let config = FitConfig {
+        metric: Metric::parse(&args.metric).map_err(usage)?,
+        solver: SolverKind::parse(&args.solver).map_err(usage)?,
+        fixed: Params::parse(&args.fix).map_err(usage)?,
+        ..FitConfig::default()
+    };
+    let max_theta = match args.max_theta {
+        Some(d) if !(d > 0.0 && d <= 90.0) => {
+            return Err(usage(format!("--max-theta {d} is not in (0, 90] degrees")))
+        }
+        d => d.map(f64::to_radians),
+    };
+    let samples = load_samples(&args.file, &LoadOptions { max_theta })
+        .with_context(|| format!("reading {}", args.file.display()))?;
+    let t_load = t0.elapsed().as_secs_f64();
+    let report = fit(&samples, model, &config)
+        .with_context(|| format!("fitting {} to {}", model, args.file.display()))?;
+    let stdout = std::io::stdout();
+    let mut w = stdout.lock();
+    if args.json {
+        writeln!(w, "{}", serde_json::to_string(&report)?)?;
+    } else {
+        print_table(&mut w, &report, &args.file, t_load)?;
+    }
+    w.flush()?;
+    Ok(())
+}
+
+fn fmt_value(v: &ParamValue) -> String {
+    match v {
+        ParamValue::Number(x) => format!("{x:.6}"),
+        ParamValue::Word(w) => w.clone(),
+        ParamValue::Channels(xs) => {
+            if xs.len() <= 3 {
+                xs.iter().map(|x| format!("{x:.6}")).collect::<Vec<_>>().join(" : ")
+            } else {
+                let (lo, hi) = xs
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+                format!("{} bands, {lo:.4} … {hi:.4}", xs.len())
+            }
+        }
+    }
+}
+
+fn print_table(w: &mut impl Write, r: &FitReport, file: &std::path::Path, t_load: f64) -> std::io::Result<()> {
+    writeln!(w, "{} fit of {} ({} samples, metric {}, solver {})", r.model, file.display(), r.samples, r.metric, r.solver)?;
+    for (k, v) in &r.params {
+        writeln!(w, "  {k:<10} {}", fmt_value(v))?;
+    }
+    let e = &r.error;
+    writeln!(w, "  {:<16} {:.6e}", "metric RMSE", e.metric_rmse)?;
+    writeln!(w, "  {:<16} {:.6e}", "RMSE (1/sr)", e.rmse)?;
+    writeln!(w, "  {:<16} {:.6e}", "relative RMSE", e.relative_rmse)?;
+    writeln!(w, "  {:<16} {:.6e}", "max |error|", e.max_abs)?;
+    writeln!(w, "  {:<16} {} ({} iterations, {} evaluations)", "converged", r.converged, r.iterations, r.evaluations)?;
+    writeln!(w, "  {:<16} {:.4} s fit, {:.4} s reading", "time", r.seconds, t_load)?;
+    for n in &r.notes {
+        writeln!(w, "  note: {n}")?;
+    }
+    Ok(())
 }

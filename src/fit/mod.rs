@@ -36,7 +36,8 @@ use crate::{Result, SampleSet};
 
 /// Fits every model in `models` with every solver in `solvers` (Lambert,
 /// which has no shape parameter, once) and returns the reports sorted by the
-/// metric's RMSE, best first.
+/// metric's RMSE, best first. Fixed parameters apply to the models that
+/// have them (`f=50` fixes Phong's exponent and is ignored for the others).
 pub fn compare(
     samples: &SampleSet,
     models: &[ModelKind],
@@ -51,8 +52,10 @@ pub fn compare(
             solvers
         };
         for &s in solvers {
+            // fixed values apply to the models that have them
             let cfg = FitConfig {
                 solver: s,
+                fixed: config.fixed.retain_known(m.parameter_names()),
                 ..config.clone()
             };
             out.push(fit(samples, m, &cfg)?);

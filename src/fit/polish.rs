@@ -141,7 +141,7 @@ fn accumulate_all(pr: &Problem<'_>, metric: Metric, floor: f64, x: &Full, free: 
 pub(crate) fn polish(pr: &Problem<'_>, metric: Metric, floor: f64, mut x: Full, free: &Free, max_iter: usize) -> (Full, f64, u64) {
     let nc = pr.channels();
     let p = 2 * nc + 2;
-    let (iu, if0) = index(nc);
+    let (iu, _) = index(nc);
     let is_free = |i: usize| -> bool {
         if i < nc {
             free.rho_d[i]
@@ -233,7 +233,9 @@ pub(crate) fn polish(pr: &Problem<'_>, metric: Metric, floor: f64, mut x: Full, 
                 x = xn;
                 acc = an;
                 lambda = (lambda / 10.0).max(1e-12);
-                improved = rel > 1e-14;
+                // stop once a step gains less than 1e-12 of the error: the
+                // fixed point is reached to working precision
+                improved = rel > 1e-12;
                 break;
             }
             lambda *= 10.0;

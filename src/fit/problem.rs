@@ -11,6 +11,7 @@
 
 use super::linear::Gram;
 use super::metric::Metric;
+use crate::fastmath;
 use crate::fresnel;
 use crate::geometry::INV_PI;
 use crate::microfacet::{Distribution, Masking};
@@ -183,7 +184,7 @@ impl<'a> Problem<'a> {
     pub(crate) fn spec_bases(&self, k: usize, shape: f64, norm_f: f64) -> (f64, f64) {
         match &self.spec {
             Specular::None => (0.0, 0.0),
-            Specular::Phong { ln_c, .. } => (norm_f * (shape * ln_c[k]).exp(), 0.0),
+            Specular::Phong { ln_c, .. } => (norm_f * fastmath::exp(shape * ln_c[k]), 0.0),
             Specular::CookTorrance(g) => {
                 let q = g.q[k];
                 if q == 0.0 {
@@ -192,7 +193,7 @@ impl<'a> Problem<'a> {
                 let m2 = shape * shape;
                 let t2 = g.tan2_h[k];
                 let d = match g.d {
-                    Distribution::Beckmann => (-t2 / m2).exp() / (PI * m2),
+                    Distribution::Beckmann => fastmath::exp(-t2 / m2) / (PI * m2),
                     Distribution::Ggx => {
                         let t = m2 + t2;
                         m2 / (PI * t * t)
@@ -220,65 +221,138 @@ impl<'a> Problem<'a> {
         }
     }
 
+    /// The specular bases of samples `range` into `s1`, `s2` (same length as
+    /// the range), in a loop the compiler can vectorise.
+    fn fill_bases(&self, shape: f64, norm_f: f64, range: std::ops::Range<usize>, s1: &mut [f64], s2: &mut [f64]) {
+        match &self.spec {
+            Specular::None => {
+                s1.fill(0.0);
+                s2.fill(0.0);
+            }
+            Specular::Phong { ln_c, .. } => {
+                for (o, &l) in s1.iter_mut().zip(&ln_c[range]) {
+                    // l = −∞ (cos α ≤ 0) gives exactly 0
+                    *o = norm_f * fastmath::exp(shape * l);
+                }
+                s2.fill(0.0);
+            }
+            Specular::CookTorrance(g) if matches!((g.d, g.g), (Distribution::Beckmann, Masking::Vcavity)) => {
+                let m2 = shape * shape;
+                let (inv_m2, scale) = (1.0 / m2, 1.0 / (PI * m2));
+                let (t2, q, fr) = (&g.tan2_h[range.clone()], &g.q[range.clone()], &g.fresnel[range]);
+                for k in 0..s1.len() {
+                    let bd = fastmath::exp(-t2[k] * inv_m2) * scale * q[k];
+                    if g.schlick {
+                        s1[k] = bd;
+                        s2[k] = bd * fr[k];
+                    } else {
+                        s1[k] = bd * fr[k];
+                        s2[k] = 0.0;
+                    }
+                }
+            }
+            Specular::CookTorrance(_) => {
+                for (i, k) in range.enumerate() {
+                    let (a, b) = self.spec_bases(k, shape, norm_f);
+                    s1[i] = a;
+                    s2[i] = b;
+                }
+            }
+        }
+    }
+
     /// Accumulates the Gram matrices of bases (b0, s1, s2) over samples
     /// `range` for every channel.
     fn accumulate_range(&self, shape: f64, norm_f: f64, range: std::ops::Range<usize>) -> Grams {
         let nc = self.channels();
         let mut out = vec![Gram::<3>::default(); nc];
         let ys = self.samples.all_values();
+        let len = range.len();
+        let mut s1 = vec![0.0; len];
+        let mut s2 = vec![0.0; len];
+        self.fill_bases(shape, norm_f, range.clone(), &mut s1, &mut s2);
+        let b0 = &self.b0[range.clone()];
         if self.w.len() == 1 {
             // Shared weights: one Gram matrix, per-channel right-hand sides.
-            let w = &self.w[0];
-            let mut g = [[0.0; 3]; 3];
-            for k in range.clone() {
-                let wk = w[k];
-                if wk == 0.0 {
-                    continue;
+            // Four independent lanes per sum let the compiler vectorise the
+            // reductions without reassociating a single chain.
+            let w = &self.w[0][range.clone()];
+            const L: usize = 4;
+            let mut g = [[0.0; L]; 6];
+            let blocks = len / L;
+            for blk in 0..blocks {
+                for l in 0..L {
+                    let k = blk * L + l;
+                    let (wk, a, b, c) = (w[k], b0[k], s1[k], s2[k]);
+                    g[0][l] += wk * a * a;
+                    g[1][l] += wk * a * b;
+                    g[2][l] += wk * a * c;
+                    g[3][l] += wk * b * b;
+                    g[4][l] += wk * b * c;
+                    g[5][l] += wk * c * c;
                 }
-                let (s1, s2) = self.spec_bases(k, shape, norm_f);
-                let b = [self.b0[k], s1, s2];
-                for i in 0..3 {
-                    for j in i..3 {
-                        g[i][j] += wk * b[i] * b[j];
+            }
+            let mut gs = [0.0; 6];
+            for (i, lanes) in g.iter().enumerate() {
+                gs[i] = lanes.iter().sum();
+            }
+            for k in blocks * L..len {
+                let (wk, a, b, c) = (w[k], b0[k], s1[k], s2[k]);
+                gs[0] += wk * a * a;
+                gs[1] += wk * a * b;
+                gs[2] += wk * a * c;
+                gs[3] += wk * b * b;
+                gs[4] += wk * b * c;
+                gs[5] += wk * c * c;
+            }
+            let gm = [[gs[0], gs[1], gs[2]], [gs[1], gs[3], gs[4]], [gs[2], gs[4], gs[5]]];
+            for (c, o) in out.iter_mut().enumerate() {
+                let y = &ys[c][range.clone()];
+                let mut acc = [[0.0; L]; 4];
+                for blk in 0..blocks {
+                    for l in 0..L {
+                        let k = blk * L + l;
+                        let wy = w[k] * y[k];
+                        acc[0][l] += wy * b0[k];
+                        acc[1][l] += wy * s1[k];
+                        acc[2][l] += wy * s2[k];
+                        acc[3][l] += wy * y[k];
                     }
                 }
-                for (c, o) in out.iter_mut().enumerate() {
-                    let y = ys[c][k];
-                    let wy = wk * y;
-                    o.r[0] += wy * b[0];
-                    o.r[1] += wy * b[1];
-                    o.r[2] += wy * b[2];
-                    o.yy += wy * y;
+                let mut a = [0.0; 4];
+                for (i, lanes) in acc.iter().enumerate() {
+                    a[i] = lanes.iter().sum();
                 }
-            }
-            for i in 0..3 {
-                for j in 0..i {
-                    g[i][j] = g[j][i];
+                for k in blocks * L..len {
+                    let wy = w[k] * y[k];
+                    a[0] += wy * b0[k];
+                    a[1] += wy * s1[k];
+                    a[2] += wy * s2[k];
+                    a[3] += wy * y[k];
                 }
-            }
-            for o in &mut out {
-                o.g = g;
+                o.g = gm;
+                o.r = [a[0], a[1], a[2]];
+                o.yy = a[3];
             }
         } else {
-            for k in range {
-                let (s1, s2) = self.spec_bases(k, shape, norm_f);
-                let b = [self.b0[k], s1, s2];
+            for (i, k) in range.enumerate() {
+                let b = [b0[i], s1[i], s2[i]];
                 for (c, o) in out.iter_mut().enumerate() {
                     let wk = self.w[c][k];
                     let y = ys[c][k];
-                    for i in 0..3 {
-                        for j in i..3 {
-                            o.g[i][j] += wk * b[i] * b[j];
+                    for p in 0..3 {
+                        for q in p..3 {
+                            o.g[p][q] += wk * b[p] * b[q];
                         }
-                        o.r[i] += wk * b[i] * y;
+                        o.r[p] += wk * b[p] * y;
                     }
                     o.yy += wk * y * y;
                 }
             }
             for o in &mut out {
-                for i in 0..3 {
-                    for j in 0..i {
-                        o.g[i][j] = o.g[j][i];
+                for p in 0..3 {
+                    for q in 0..p {
+                        o.g[p][q] = o.g[q][p];
                     }
                 }
             }

@@ -398,7 +398,7 @@ pub fn fit(samples: &SampleSet, model: ModelKind, config: &FitConfig) -> Result<
         let (u, status, iters) = match config.solver {
             SolverKind::Brent => {
                 let cost = LogShape { obj: &obj, lo, hi };
-                let solver = BrentOpt::new(a, b).set_tolerance(1e-11, 1e-13);
+                let solver = BrentOpt::new(a, b).set_tolerance(1e-8, 1e-10);
                 let res = Executor::new(cost, solver)
                     .configure(|s| s.max_iters(config.max_iters))
                     .add_observer(trace.clone(), ObserverMode::Always)
@@ -418,7 +418,7 @@ pub fn fit(samples: &SampleSet, model: ModelKind, config: &FitConfig) -> Result<
                     vec![vec![u0], vec![u0 + step]]
                 };
                 let solver = NelderMead::new(simplex)
-                    .with_sd_tolerance(1e-14)
+                    .with_sd_tolerance(1e-12)
                     .map_err(|e| Error::Fit(e.to_string()))?;
                 let res = Executor::new(cost, solver)
                     .configure(|s| s.max_iters(config.max_iters))

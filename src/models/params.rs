@@ -130,6 +130,19 @@ impl Params {
         self.map.is_empty()
     }
 
+    /// The parameters whose keys are in `known` (the rest dropped).
+    #[must_use]
+    pub fn retain_known(&self, known: &[&str]) -> Params {
+        Params {
+            map: self
+                .map
+                .iter()
+                .filter(|(k, _)| known.contains(&k.as_str()))
+                .map(|(k, v)| (k.clone(), v.clone()))
+                .collect(),
+        }
+    }
+
     /// Errors on the first key that is not in `known` (for `model`).
     pub fn check_known(&self, model: &str, known: &[&str]) -> Result<()> {
         for k in self.map.keys() {

@@ -1,0 +1,573 @@
+//! The `compare` report: `DIR/report.md` and `DIR/report.html` with a table
+//! of the fits, plots of error against run time, polar incidence-plane slices
+//! and rendered spheres.
+//!
+//! Files written into DIR (nothing is overwritten without `force`; every file
+//! is checked before any is written):
+//!
+//! | file | content |
+//! |---|---|
+//! | `report.md`, `report.html` | the report |
+//! | `error_vs_time.{svg,png}` | fit traces, metric RMSE against seconds |
+//! | `final_error_vs_time.{svg,png}` | final metric RMSE against run time |
+//! | `polar_slices.{svg,png}`, `polar_slices_log.{svg,png}` | incidence-plane slices, linear and log radius |
+//! | `spheres.{png,exr}` | every sphere side by side, labelled |
+//! | `sphere_data.{png,exr}` | the data's own sphere (only for a tabulated BRDF) |
+//! | `sphere_NN_MODEL_SOLVER.{png,exr}` | each fit's sphere, NN its rank |
+//! | `fits.json` | the fit reports (feature `json`) |
+//!
+//! The EXR spheres hold linear radiance (lights of irradiance ≈ π, see
+//! [`crate::render::sphere`]); the PNG spheres are the same images scaled by
+//! one exposure, a power of two chosen so the reference sphere (the data's,
+//! else the best fit's) has its 99th-percentile channel value near 0.8, then
+//! sRGB-encoded. The exposure is stated in the report.
+
+use crate::brdf::Brdf;
+use crate::fit::{FitReport, ParamValue};
+use crate::render::font;
+use crate::render::image::{grid, GridOptions, Image};
+use crate::render::plot::{
+    error_vs_time, final_error_vs_time, fit_label, incidence_plane_slices, plot_paths,
+    polar_slices, slice_angles, PolarScale,
+};
+use crate::render::sphere::{render_brdf_sphere, sphere_normal, SphereOptions};
+use crate::spectrum::Channels;
+use crate::{Error, Result, SampleSet};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Options of [`write_compare_report_with`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReportOptions {
+    /// Sphere size in pixels (256 by default).
+    pub sphere_size: usize,
+    /// Samples per pixel along each axis for the spheres (2 by default).
+    pub supersample: usize,
+    /// Number of incidence-plane slices (4 by default).
+    pub slices: usize,
+    /// Overwrite existing files.
+    pub force: bool,
+    /// Also write `report.html`.
+    pub html: bool,
+    /// Where the data came from, shown in the report's header.
+    pub source: Option<String>,
+}
+
+impl Default for ReportOptions {
+    fn default() -> Self {
+        ReportOptions {
+            sphere_size: 256,
+            supersample: 2,
+            slices: 4,
+            force: false,
+            html: true,
+            source: None,
+        }
+    }
+}
+
+/// Writes the compare report of `reports` (fits of `data`; `tabulated` is the
+/// data as a BRDF when it is a measured table) into `dir` with default
+/// options; returns the path of `report.md`.
+///
+/// # Errors
+/// As [`write_compare_report_with`].
+pub fn write_compare_report(
+    dir: &Path,
+    data: &SampleSet,
+    tabulated: Option<&dyn Brdf>,
+    reports: &[FitReport],
+    force: bool,
+) -> Result<PathBuf> {
+    let opts = ReportOptions {
+        force,
+        ..ReportOptions::default()
+    };
+    write_compare_report_with(dir, data, tabulated, reports, &opts, &mut |_, _, _| {})
+}
+
+/// The rank order of `reports`: indices sorted by metric RMSE, best first
+/// (NaN last, ties in input order).
+#[must_use]
+pub fn rank_order(reports: &[FitReport]) -> Vec<usize> {
+    let mut idx: Vec<usize> = (0..reports.len()).collect();
+    let key = |i: &usize| {
+        let e = reports[*i].error.metric_rmse;
+        if e.is_nan() {
+            f64::INFINITY
+        } else {
+            e
+        }
+    };
+    idx.sort_by(|a, b| key(a).total_cmp(&key(b)));
+    idx
+}
+
+fn sanitize(s: &str) -> String {
+    s.chars()
+        .map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '-' })
+        .collect()
+}
+
+/// The file stem of the sphere of the fit with 1-based `rank`.
+fn sphere_stem(rank: usize, r: &FitReport) -> String {
+    format!("sphere_{rank:02}_{}_{}", sanitize(r.model.name()), sanitize(&r.solver))
+}
+
+/// Every file [`write_compare_report_with`] writes for these inputs.
+#[must_use]
+pub fn report_files(dir: &Path, reports: &[FitReport], tabulated: bool, opts: &ReportOptions) -> Vec<PathBuf> {
+    let mut out = vec![dir.join("report.md")];
+    if opts.html {
+        out.push(dir.join("report.html"));
+    }
+    for stem in ["error_vs_time", "final_error_vs_time", "polar_slices", "polar_slices_log"] {
+        out.extend(plot_paths(&dir.join(stem)));
+    }
+    let mut stems = vec!["spheres".to_string()];
+    if tabulated {
+        stems.push("sphere_data".into());
+    }
+    for (rank, &i) in rank_order(reports).iter().enumerate() {
+        stems.push(sphere_stem(rank + 1, &reports[i]));
+    }
+    for s in stems {
+        out.push(dir.join(format!("{s}.png")));
+        #[cfg(feature = "exr")]
+        out.push(dir.join(format!("{s}.exr")));
+    }
+    #[cfg(feature = "json")]
+    out.push(dir.join("fits.json"));
+    out
+}
+
+/// A number with about four significant digits.
+#[must_use]
+pub fn fmt_num(x: f64) -> String {
+    if x == 0.0 {
+        "0".into()
+    } else if !x.is_finite() {
+        format!("{x}")
+    } else if (1e-3..1e5).contains(&x.abs()) {
+        let digits = (3 - x.abs().log10().floor() as i32).clamp(0, 6) as usize;
+        let s = format!("{x:.digits$}");
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    } else {
+        format!("{x:.3e}")
+    }
+}
+
+/// `name=value` pairs of a fit's parameters, per-channel values as `a:b:c`.
+#[must_use]
+pub fn fmt_params(r: &FitReport) -> String {
+    r.params
+        .iter()
+        .map(|(k, v)| {
+            let v = match v {
+                ParamValue::Number(x) => fmt_num(*x),
+                ParamValue::Channels(c) => c.iter().map(|x| fmt_num(*x)).collect::<Vec<_>>().join(":"),
+                ParamValue::Word(w) => w.clone(),
+            };
+            format!("{k}={v}")
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The 99th percentile of the largest channel over the sphere's pixels.
+fn p99(img: &Image) -> f64 {
+    let mut v: Vec<f32> = Vec::new();
+    for y in 0..img.height() {
+        for x in 0..img.width() {
+            if sphere_normal(img.width(), x, y).is_some() {
+                if let Some(p) = img.get(x, y) {
+                    v.push(p[0].max(p[1]).max(p[2]));
+                }
+            }
+        }
+    }
+    if v.is_empty() {
+        return 0.0;
+    }
+    v.sort_by(f32::total_cmp);
+    f64::from(v[((v.len() - 1) * 99) / 100])
+}
+
+/// The power-of-two exposure that maps `reference`'s 99th percentile near
+/// 0.8, within 2^±6 (1 for a black reference).
+#[must_use]
+pub fn auto_exposure(reference: &Image) -> f64 {
+    let p = p99(reference);
+    if !(p.is_finite() && p > 0.0) {
+        return 1.0;
+    }
+    2f64.powi(((0.8 / p).log2().round() as i32).clamp(-6, 6))
+}
+
+struct Rendered {
+    stem: String,
+    label: String,
+    img: Image,
+}
+
+fn html_escape(s: &str) -> String {
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+}
+
+fn md_escape(s: &str) -> String {
+    s.replace('|', "\\|")
+}
+
+/// Writes the compare report into `dir` (created if missing) and returns the
+/// path of `report.md`. `progress(done, total, what)` is called as each
+/// picture is finished.
+///
+/// # Errors
+/// [`Error::Exists`] when, without `opts.force`, any output exists (nothing
+/// is written then); [`Error::Data`] when `reports` is empty or the sphere
+/// size is 0; [`Error::Io`].
+pub fn write_compare_report_with(
+    dir: &Path,
+    data: &SampleSet,
+    tabulated: Option<&dyn Brdf>,
+    reports: &[FitReport],
+    opts: &ReportOptions,
+    progress: &mut dyn FnMut(usize, usize, &str),
+) -> Result<PathBuf> {
+    if reports.is_empty() {
+        return Err(Error::Data("a compare report needs at least one fit".into()));
+    }
+    if opts.sphere_size == 0 {
+        return Err(Error::Data("sphere size must be at least 1 pixel".into()));
+    }
+    let force = opts.force;
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    if !force {
+        if let Some(p) = report_files(dir, reports, tabulated.is_some(), opts)
+            .into_iter()
+            .find(|p| p.exists())
+        {
+            return Err(Error::Exists(p));
+        }
+    }
+    let order = rank_order(reports);
+    let total = 5 + reports.len() + usize::from(tabulated.is_some());
+    let mut done = 0;
+    let mut step = |what: &str, done: &mut usize| {
+        *done += 1;
+        progress(*done, total, what);
+    };
+
+    // Plots.
+    let ranked: Vec<FitReport> = order.iter().map(|&i| reports[i].clone()).collect();
+    error_vs_time(&ranked, &dir.join("error_vs_time"), force)?;
+    step("error against run time", &mut done);
+    final_error_vs_time(&ranked, &dir.join("final_error_vs_time"), force)?;
+    step("final error against run time", &mut done);
+    let angles = slice_angles(data, opts.slices);
+    let fits: Vec<(String, &dyn Brdf)> = ranked
+        .iter()
+        .enumerate()
+        .map(|(k, r)| (format!("{}. {}", k + 1, fit_label(r)), r.material.as_brdf()))
+        .collect();
+    let slices = incidence_plane_slices(data, tabulated, &fits, &angles);
+    polar_slices(&slices, PolarScale::Linear, &dir.join("polar_slices"), force)?;
+    step("polar slices", &mut done);
+    polar_slices(&slices, PolarScale::Log, &dir.join("polar_slices_log"), force)?;
+    step("polar slices (log)", &mut done);
+
+    // Spheres.
+    let sopts = SphereOptions {
+        size: opts.sphere_size,
+        supersample: opts.supersample.max(1),
+        ..SphereOptions::default()
+    };
+    let mut spheres: Vec<Rendered> = Vec::new();
+    if let Some(t) = tabulated {
+        spheres.push(Rendered {
+            stem: "sphere_data".into(),
+            label: "data".into(),
+            img: render_brdf_sphere(t, &sopts),
+        });
+        step("data sphere", &mut done);
+    }
+    for (k, r) in ranked.iter().enumerate() {
+        spheres.push(Rendered {
+            stem: sphere_stem(k + 1, r),
+            label: format!("{}. {}", k + 1, fit_label(r)),
+            img: render_brdf_sphere(r.material.as_brdf(), &sopts),
+        });
+        step(&format!("sphere of {}", fit_label(r)), &mut done);
+    }
+    let exposure = auto_exposure(&spheres[0].img);
+    for s in &spheres {
+        s.img.scaled(exposure).write_png(&dir.join(format!("{}.png", s.stem)), force)?;
+        #[cfg(feature = "exr")]
+        s.img.write_exr(&dir.join(format!("{}.exr", s.stem)), force)?;
+    }
+    let labels: Vec<String> = spheres.iter().map(|s| s.label.clone()).collect();
+    let gopts = GridOptions {
+        columns: 4,
+        gap: 6,
+        label_height: 24,
+        ..GridOptions::default()
+    };
+    let exposed: Vec<Image> = spheres.iter().map(|s| s.img.scaled(exposure)).collect();
+    let refs: Vec<&Image> = exposed.iter().collect();
+    grid(&refs, Some(&labels), &gopts)?.write_png(&dir.join("spheres.png"), force)?;
+    #[cfg(feature = "exr")]
+    {
+        let refs: Vec<&Image> = spheres.iter().map(|s| &s.img).collect();
+        grid(&refs, None, &gopts)?.write_exr(&dir.join("spheres.exr"), force)?;
+    }
+
+    #[cfg(feature = "json")]
+    {
+        let json = serde_json::to_string_pretty(&ranked)
+            .map_err(|e| Error::Data(format!("fit reports as JSON: {e}")))?;
+        crate::io::write_new_bytes(&dir.join("fits.json"), force, json.as_bytes())?;
+    }
+
+    // The documents.
+    let doc = Doc {
+        data,
+        tabulated: tabulated.is_some(),
+        ranked: &ranked,
+        spheres: &spheres,
+        exposure,
+        angles: &angles,
+        source: opts.source.as_deref(),
+    };
+    let md_path = dir.join("report.md");
+    crate::io::write_new_bytes(&md_path, force, doc.markdown().as_bytes())?;
+    if opts.html {
+        crate::io::write_new_bytes(&dir.join("report.html"), force, doc.html().as_bytes())?;
+    }
+    step("report", &mut done);
+    Ok(md_path)
+}
+
+struct Doc<'a> {
+    data: &'a SampleSet,
+    tabulated: bool,
+    ranked: &'a [FitReport],
+    spheres: &'a [Rendered],
+    exposure: f64,
+    angles: &'a [f64],
+    source: Option<&'a str>,
+}
+
+const HEADERS: [&str; 11] = [
+    "rank",
+    "model",
+    "solver",
+    "parameters",
+    "metric RMSE",
+    "RMSE (1/sr)",
+    "relative RMSE",
+    "max abs error",
+    "time (s)",
+    "iterations",
+    "converged",
+];
+
+impl Doc<'_> {
+    fn rows(&self) -> Vec<[String; 11]> {
+        self.ranked
+            .iter()
+            .enumerate()
+            .map(|(k, r)| {
+                [
+                    (k + 1).to_string(),
+                    r.model.name().to_string(),
+                    r.solver.clone(),
+                    fmt_params(r),
+                    fmt_num(r.error.metric_rmse),
+                    fmt_num(r.error.rmse),
+                    fmt_num(r.error.relative_rmse),
+                    fmt_num(r.error.max_abs),
+                    fmt_num(r.seconds),
+                    r.iterations.to_string(),
+                    if r.converged { "yes" } else { "no" }.to_string(),
+                ]
+            })
+            .collect()
+    }
+
+    fn summary(&self) -> Vec<String> {
+        let d = self.data;
+        let channels = match d.channels() {
+            Channels::Mono => "one channel".to_string(),
+            Channels::Rgb => "RGB".to_string(),
+            Channels::Spectral(l) => format!("{} spectral bands", l.len()),
+        };
+        let metric = self.ranked.first().map_or("?", |r| r.metric.as_str());
+        let mut out = Vec::new();
+        if let Some(s) = self.source {
+            out.push(format!("Data: `{s}`"));
+        }
+        out.push(format!("{} samples ({channels}); metric `{metric}`.", d.len()));
+        if let Some(best) = self.ranked.first() {
+            out.push(format!(
+                "Best fit: {} ({}) with metric RMSE {} in {} s.",
+                best.model.name(),
+                best.solver,
+                fmt_num(best.error.metric_rmse),
+                fmt_num(best.seconds)
+            ));
+        }
+        out
+    }
+
+    fn notes(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        for r in self.ranked {
+            for n in &r.notes {
+                out.push(format!("{}: {n}", fit_label(r)));
+            }
+        }
+        if !font::ensure_font() {
+            out.push(
+                "No font was found, so the plots have no text; set BRDFKIT_FONT to a .ttf file."
+                    .into(),
+            );
+        }
+        if matches!(self.data.channels(), Channels::Spectral(_)) {
+            out.push(
+                "Spectral data: spheres are rendered at 610, 550 and 465 nm as r, g, b; the colours of the fitted coefficients are not shown yet."
+                    .into(),
+            );
+        }
+        out
+    }
+
+    fn sphere_text(&self) -> String {
+        let ev = self.exposure.log2().round() as i32;
+        format!(
+            "A unit sphere seen from +z under a key light from the upper left and a dim fill light from the right. {} PNG exposure ×{} ({ev:+} EV) for all spheres; the EXR files hold the unscaled linear radiance.",
+            if self.tabulated {
+                "The first sphere is the measured data itself, then each fit by rank."
+            } else {
+                "The data is a scattered sample table, so only the fits are rendered, by rank."
+            },
+            fmt_num(self.exposure)
+        )
+    }
+
+    fn angles_text(&self) -> String {
+        self.angles
+            .iter()
+            .map(|a| format!("{:.1}°", a.to_degrees()))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
+    fn markdown(&self) -> String {
+        let mut s = String::new();
+        let _ = writeln!(s, "# brdfkit compare report\n");
+        for l in self.summary() {
+            let _ = writeln!(s, "{l}  ");
+        }
+        let _ = writeln!(s, "\n## Fits\n");
+        let _ = writeln!(s, "| {} |", HEADERS.join(" | "));
+        let _ = writeln!(s, "|{}", "---|".repeat(HEADERS.len()));
+        for row in self.rows() {
+            let cells: Vec<String> = row.iter().map(|c| md_escape(c)).collect();
+            let _ = writeln!(s, "| {} |", cells.join(" | "));
+        }
+        let _ = writeln!(
+            s,
+            "\nRank by metric RMSE. RMSE and max abs error are on R in 1/sr; relative RMSE is RMSE over the RMS of the data.\n"
+        );
+        let _ = writeln!(s, "## Error against run time\n");
+        let _ = writeln!(s, "![error against run time](error_vs_time.png) ([SVG](error_vs_time.svg))\n");
+        let _ = writeln!(
+            s,
+            "![final error against run time](final_error_vs_time.png) ([SVG](final_error_vs_time.svg))\n"
+        );
+        let _ = writeln!(s, "## Incidence-plane slices\n");
+        let _ = writeln!(
+            s,
+            "θi = {}. Points: samples within a few degrees of the incidence plane; curves: each fit (and the data, when it is a table). The light is the orange ray on the left, its mirror direction the faint ray on the right.\n",
+            self.angles_text()
+        );
+        let _ = writeln!(s, "![polar slices](polar_slices.png) ([SVG](polar_slices.svg))\n");
+        let _ = writeln!(s, "![polar slices, log radius](polar_slices_log.png) ([SVG](polar_slices_log.svg))\n");
+        let _ = writeln!(s, "## Spheres\n");
+        let _ = writeln!(s, "{}\n", self.sphere_text());
+        let _ = writeln!(s, "![spheres](spheres.png)\n");
+        for r in self.spheres {
+            let _ = write!(s, "- {}: [PNG]({}.png)", r.label, r.stem);
+            #[cfg(feature = "exr")]
+            let _ = write!(s, ", [EXR]({}.exr)", r.stem);
+            let _ = writeln!(s);
+        }
+        let notes = self.notes();
+        if !notes.is_empty() {
+            let _ = writeln!(s, "\n## Notes\n");
+            for n in notes {
+                let _ = writeln!(s, "- {n}");
+            }
+        }
+        s
+    }
+
+    fn html(&self) -> String {
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>brdfkit compare report</title>\n<style>body{{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em}}table{{border-collapse:collapse}}td,th{{border:1px solid #ccc;padding:3px 8px;text-align:left}}th{{background:#f2f2f2}}img{{max-width:100%}}</style></head><body>"
+        );
+        let _ = writeln!(s, "<h1>brdfkit compare report</h1>");
+        for l in self.summary() {
+            let _ = writeln!(s, "<p>{}</p>", html_escape(&l.replace('`', "")));
+        }
+        let _ = writeln!(s, "<h2>Fits</h2>\n<table><tr>");
+        for h in HEADERS {
+            let _ = write!(s, "<th>{}</th>", html_escape(h));
+        }
+        let _ = writeln!(s, "</tr>");
+        for row in self.rows() {
+            let _ = write!(s, "<tr>");
+            for c in row {
+                let _ = write!(s, "<td>{}</td>", html_escape(&c));
+            }
+            let _ = writeln!(s, "</tr>");
+        }
+        let _ = writeln!(s, "</table>\n<p>Rank by metric RMSE. RMSE and max abs error are on R in 1/sr; relative RMSE is RMSE over the RMS of the data.</p>");
+        let _ = writeln!(s, "<h2>Error against run time</h2>");
+        let _ = writeln!(s, "<p><img src=\"error_vs_time.svg\" alt=\"error against run time\"></p>");
+        let _ = writeln!(s, "<p><img src=\"final_error_vs_time.svg\" alt=\"final error against run time\"></p>");
+        let _ = writeln!(s, "<h2>Incidence-plane slices</h2>");
+        let _ = writeln!(
+            s,
+            "<p>θi = {}. Points: samples within a few degrees of the incidence plane; curves: each fit (and the data, when it is a table).</p>",
+            html_escape(&self.angles_text())
+        );
+        let _ = writeln!(s, "<p><img src=\"polar_slices.svg\" alt=\"polar slices\"></p>");
+        let _ = writeln!(s, "<p><img src=\"polar_slices_log.svg\" alt=\"polar slices, log radius\"></p>");
+        let _ = writeln!(s, "<h2>Spheres</h2>\n<p>{}</p>", html_escape(&self.sphere_text()));
+        let _ = writeln!(s, "<p><img src=\"spheres.png\" alt=\"spheres\"></p>\n<ul>");
+        for r in self.spheres {
+            let _ = write!(s, "<li>{}: <a href=\"{}.png\">PNG</a>", html_escape(&r.label), r.stem);
+            #[cfg(feature = "exr")]
+            let _ = write!(s, ", <a href=\"{}.exr\">EXR</a>", r.stem);
+            let _ = writeln!(s, "</li>");
+        }
+        let _ = writeln!(s, "</ul>");
+        let notes = self.notes();
+        if !notes.is_empty() {
+            let _ = writeln!(s, "<h2>Notes</h2><ul>");
+            for n in notes {
+                let _ = writeln!(s, "<li>{}</li>", html_escape(&n));
+            }
+            let _ = writeln!(s, "</ul>");
+        }
+        let _ = writeln!(s, "</body></html>");
+        s
+    }
+}
