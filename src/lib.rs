@@ -49,6 +49,8 @@ pub mod io;
 pub mod measured;
 pub mod microfacet;
 pub mod models;
+#[doc(hidden)]
+pub mod par;
 pub mod spectrum;
 
 #[cfg(feature = "fit")]

@@ -1,13 +1,16 @@
 use brdfkit::render::*;
 use brdfkit::Material;
+use brdfkit::fit::*;
+use brdfkit::models::ModelKind;
 #[test]
 fn scratch() {
-    let d = std::path::Path::new("/tmp/rk");
+    let d = std::path::Path::new("/tmp/rk/rep");
     let _ = std::fs::remove_dir_all(d);
-    seed_figures(d, true).unwrap();
-    for (n, m, p) in [("phong", "phong", "rho_d=0.3:0.1:0.1,rho_s=0.4,f=60"), ("ct", "cook-torrance", "rho_d=0.05,rho_s=1,m=0.15,fresnel=conductor,eta=0.2:0.4:1.4,k=3.9:2.4:1.8"), ("lam", "lambert", "rho_d=0.8")] {
-        let mat = Material::from_args(m, p).unwrap();
-        let img = render_brdf_sphere(mat.as_brdf(), &SphereOptions{supersample:2, ..Default::default()});
-        img.write_png(&d.join(format!("{n}.png")), true).unwrap();
+    let truth = Material::from_args("cook-torrance", "rho_d=0.1:0.15:0.3,rho_s=0.6,m=0.2,f0=0.05").unwrap();
+    for scheme in ["gonio", "uniform"] {
+    let samples = synth::synthesize(&truth, &synth::SynthConfig { samples: 4000, scheme: synth::Scheme::parse(scheme).unwrap(), ..Default::default() }).unwrap();
+    let reports = compare(&samples, &ModelKind::ALL, &SolverKind::ALL, &FitConfig::default()).unwrap();
+    let t = std::time::Instant::now();
+    write_compare_report_with(&d.join(scheme), &samples, Some(truth.as_brdf()), &reports, &ReportOptions::default(), &mut |a,b,c| eprintln!("{a}/{b} {c} {:?}", t.elapsed())).unwrap();
     }
 }

@@ -71,7 +71,7 @@ pub struct Args {
     #[arg(long, value_name = "R.csv")]
     reflectance: Option<PathBuf>,
     /// The light a --reflectance is seen under: D65 (default), A or E.
-    #[arg(long, value_name = "D65|A|E", requires = "reflectance")]
+    #[arg(long, value_name = "D65|A|E")]
     illuminant: Option<String>,
     /// Print one JSON object instead of a table.
     #[arg(long)]
@@ -134,6 +134,12 @@ fn read_csv(path: &Path) -> anyhow::Result<Vec<(f64, f64)>> {
 
 /// The colour the arguments describe.
 fn summarize(args: &Args) -> anyhow::Result<(ColourSummary, Source)> {
+    if args.illuminant.is_some() && args.reflectance.is_none() {
+        return Err(usage(
+            "--illuminant applies only to --reflectance (a light's own spectrum has no illuminant)"
+                .into(),
+        ));
+    }
     if let Some(v) = &args.rgb {
         let rgb = numbers::<3>("rgb", v, "r,g,b")?;
         unit_range("rgb", v, &["r", "g", "b"], &rgb)?;

@@ -1,10 +1,311 @@
-//! `brdfkit compare` (not implemented yet).
+//! `brdfkit compare`: fit several models to one table and write a report
+//! with pictures.
+
+use anyhow::Context;
+use brdfkit::fit::{compare, FitConfig, FitReport, Metric, SolverKind};
+use brdfkit::measured::{format_of, load_brdf, load_samples, Format, LoadOptions};
+use brdfkit::models::{ModelKind, Params};
+use brdfkit::render::report::{fmt_num, ReportOptions};
+use brdfkit::render::write_compare_report_with;
+use brdfkit::{Brdf, Error};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+/// The table `compare` uses when no FILE is given.
+const DEFAULT_FIXTURE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/default.csv");
+
+/// Measured tables without a grid (ASTM) are rendered by nearest-sample
+/// lookup, a linear scan per evaluation: only up to this many samples.
+const MAX_NEAREST_SAMPLES: usize = 20_000;
 
 /// Arguments of `brdfkit compare`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+#[command(after_help = concat!("\
+Examples:
+  brdfkit compare                      # the bundled fixture, report in ./brdfkit-report
+  brdfkit compare blue.binary --models phong,cook-torrance --metric cosine -o blue-report
+  brdfkit compare data.csv --solvers brent --max-theta 80 --json --quiet
+
+FILE may be CSV, MERL .binary, ASTM .astm or EXR; without FILE the bundled
+fixture ", env!("CARGO_MANIFEST_DIR"), "/fixtures/default.csv is used.
+Every model is fitted with every solver (Lambert, which has no shape parameter,
+once) and DIR receives report.md and report.html with a table of the fits
+(ranked by the metric's RMSE), error-against-run-time plots, polar plots of
+incidence-plane slices, and rendered spheres as PNG (sRGB) and EXR (linear):
+the data's own sphere where FILE is a measured table (MERL, EXR, ASTM), then
+each fit. Existing files in DIR are kept unless --force (exit 1, nothing written).
+Metrics: l2, cosine, log, relative. Solvers: brent, nelder-mead."))]
+pub struct Args {
+    /// The table to fit (default: the bundled fixture).
+    file: Option<PathBuf>,
+    /// Models to fit, comma-separated: lambert, phong, cook-torrance.
+    #[arg(long, value_delimiter = ',', default_value = "lambert,phong,cook-torrance")]
+    models: Vec<String>,
+    /// Outer solvers, comma-separated: brent, nelder-mead.
+    #[arg(long, value_delimiter = ',', default_value = "brent,nelder-mead")]
+    solvers: Vec<String>,
+    /// Error metric: l2, cosine, log or relative.
+    #[arg(long, default_value = "l2")]
+    metric: String,
+    /// Drop samples with θi or θv beyond this many degrees.
+    #[arg(long, value_name = "DEG")]
+    max_theta: Option<f64>,
+    /// Fixed parameters and options, `k=v,…` (applied to the models that have them).
+    #[arg(long, default_value = "")]
+    fix: String,
+    /// Output directory.
+    #[arg(short = 'o', long = "output", value_name = "DIR", default_value = "brdfkit-report")]
+    output: PathBuf,
+    /// Sphere size in pixels.
+    #[arg(long, value_name = "N", default_value_t = 256)]
+    size: usize,
+    /// Overwrite existing files in DIR.
+    #[arg(long)]
+    force: bool,
+    /// No progress bars.
+    #[arg(long)]
+    quiet: bool,
+    /// Print the fit reports as JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+fn usage(e: impl std::fmt::Display) -> anyhow::Error {
+    anyhow::Error::new(super::UsageError(e.to_string()))
+}
+
+struct Progress {
+    quiet: bool,
+}
+
+impl Progress {
+    fn style(template: &str) -> ProgressStyle {
+        ProgressStyle::with_template(template).unwrap_or_else(|_| ProgressStyle::default_bar())
+    }
+
+    fn spinner(&self, msg: String) -> ProgressBar {
+        if self.quiet {
+            return ProgressBar::hidden();
+        }
+        let pb = ProgressBar::new_spinner();
+        pb.set_style(Self::style("{spinner} {msg} {elapsed}"));
+        pb.set_message(msg);
+        pb.enable_steady_tick(Duration::from_millis(120));
+        pb
+    }
+
+    fn bar(&self, len: usize, msg: String) -> ProgressBar {
+        if self.quiet {
+            return ProgressBar::hidden();
+        }
+        let pb = ProgressBar::new(len as u64);
+        pb.set_style(Self::style("{spinner} {prefix} [{bar:30}] {pos}/{len} {msg} {elapsed}"));
+        pb.set_prefix(msg);
+        pb.enable_steady_tick(Duration::from_millis(120));
+        pb
+    }
+}
+
+/// The data as a BRDF for its own sphere and slice curves, where it is a
+/// measured table.
+fn tabulated(file: &Path, samples: usize) -> anyhow::Result<Option<Box<dyn Brdf>>> {
+    let fmt = format_of(file)?;
+    let use_it = match fmt {
+        Format::Merl | Format::Exr => true,
+        Format::Astm => samples <= MAX_NEAREST_SAMPLES,
+        Format::Csv => false,
+    };
+    if !use_it {
+        return Ok(None);
+    }
+    Ok(Some(
+        load_brdf(file).with_context(|| format!("reading {} as a BRDF", file.display()))?,
+    ))
+}
 
 /// Runs `brdfkit compare`.
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("`compare` is not implemented yet")
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let models = args
+        .models
+        .iter()
+        .filter(|m| !m.trim().is_empty())
+        .map(|m| ModelKind::parse(m))
+        .collect::<brdfkit::Result<Vec<_>>>()
+        .map_err(usage)?;
+    let mut unique = Vec::new();
+    for m in models {
+        if !unique.contains(&m) {
+            unique.push(m);
+        }
+    }
+    if unique.is_empty() {
+        return Err(usage("--models lists no model"));
+    }
+    let solvers = args
+        .solvers
+        .iter()
+        .filter(|s| !s.trim().is_empty())
+        .map(|s| SolverKind::parse(s))
+        .collect::<brdfkit::Result<Vec<_>>>()
+        .map_err(usage)?;
+    if solvers.is_empty() {
+        return Err(usage("--solvers lists no solver"));
+    }
+    let config = FitConfig {
+        metric: Metric::parse(&args.metric).map_err(usage)?,
+        fixed: Params::parse(&args.fix).map_err(usage)?,
+        ..FitConfig::default()
+    };
+    let max_theta = match args.max_theta {
+        Some(d) if !(d > 0.0 && d <= 90.0) => {
+            return Err(usage(format!("--max-theta {d} is not in (0, 90] degrees")))
+        }
+        d => d.map(f64::to_radians),
+    };
+    if args.size == 0 || args.size > 4096 {
+        return Err(usage(format!("--size {} is not in 1..=4096", args.size)));
+    }
+    let dir = &args.output;
+    if dir.is_file() {
+        return Err(usage(format!("-o {}: not a directory", dir.display())));
+    }
+    // Fail before the fits when the report itself would be refused.
+    let md = dir.join("report.md");
+    if !args.force && md.exists() {
+        return Err(Error::Exists(md).into());
+    }
+    let file = args.file.clone().unwrap_or_else(|| PathBuf::from(DEFAULT_FIXTURE));
+    if args.file.is_none() && !file.exists() {
+        anyhow::bail!("the bundled fixture {} is missing; give FILE", file.display());
+    }
+    let progress = Progress { quiet: args.quiet };
+
+    let pb = progress.spinner(format!("reading {}", file.display()));
+    let samples = load_samples(&file, &LoadOptions { max_theta })
+        .with_context(|| format!("reading {}", file.display()));
+    let samples = match samples {
+        Ok(s) => s,
+        Err(e) => {
+            pb.finish_and_clear();
+            return Err(e);
+        }
+    };
+    let table = tabulated(&file, samples.len());
+    pb.finish_and_clear();
+    let table = table?;
+
+    let pb = progress.bar(unique.len(), "fitting".into());
+    let mut reports: Vec<FitReport> = Vec::new();
+    for m in &unique {
+        pb.set_message(m.name().to_string());
+        let r = compare(&samples, &[*m], &solvers, &config)
+            .with_context(|| format!("fitting {} to {}", m, file.display()));
+        match r {
+            Ok(r) => reports.extend(r),
+            Err(e) => {
+                pb.finish_and_clear();
+                return Err(e);
+            }
+        }
+        pb.inc(1);
+    }
+    pb.finish_and_clear();
+    reports.sort_by(|a, b| a.error.metric_rmse.total_cmp(&b.error.metric_rmse));
+
+    let opts = ReportOptions {
+        sphere_size: args.size,
+        force: args.force,
+        source: Some(file.display().to_string()),
+        ..ReportOptions::default()
+    };
+    let pb = progress.bar(0, "report".into());
+    let written = write_compare_report_with(
+        dir,
+        &samples,
+        table.as_deref(),
+        &reports,
+        &opts,
+        &mut |done, total, what| {
+            pb.set_length(total as u64);
+            pb.set_position(done as u64);
+            pb.set_message(what.to_string());
+        },
+    );
+    pb.finish_and_clear();
+    let md = written.with_context(|| format!("writing the report to {}", dir.display()))?;
+
+    let stdout = std::io::stdout();
+    let mut w = stdout.lock();
+    if args.json {
+        let out = serde_json::json!({
+            "file": file.display().to_string(),
+            "samples": samples.len(),
+            "report": md.display().to_string(),
+            "fits": reports,
+        });
+        writeln!(w, "{}", serde_json::to_string(&out)?)?;
+    } else {
+        print_table(&mut w, &reports, &file, samples.len(), &md)?;
+    }
+    w.flush()?;
+    Ok(())
+}
+
+fn print_table(
+    w: &mut impl Write,
+    reports: &[FitReport],
+    file: &Path,
+    n: usize,
+    md: &Path,
+) -> std::io::Result<()> {
+    let metric = reports.first().map_or("l2", |r| r.metric.as_str());
+    writeln!(w, "{} ({n} samples, metric {metric})", file.display())?;
+    let head = [
+        "rank", "model", "solver", "metric RMSE", "RMSE", "rel. RMSE", "time (s)", "iters", "converged",
+    ];
+    let rows: Vec<[String; 9]> = reports
+        .iter()
+        .enumerate()
+        .map(|(k, r)| {
+            [
+                (k + 1).to_string(),
+                r.model.name().to_string(),
+                r.solver.clone(),
+                fmt_num(r.error.metric_rmse),
+                fmt_num(r.error.rmse),
+                fmt_num(r.error.relative_rmse),
+                fmt_num(r.seconds),
+                r.iterations.to_string(),
+                if r.converged { "yes" } else { "no" }.to_string(),
+            ]
+        })
+        .collect();
+    let mut width = head.map(|h| h.chars().count());
+    for row in &rows {
+        for (c, cell) in row.iter().enumerate() {
+            width[c] = width[c].max(cell.chars().count());
+        }
+    }
+    let line = |cells: Vec<&str>| {
+        cells
+            .iter()
+            .enumerate()
+            .map(|(c, s)| {
+                // Text left-aligned, numbers right-aligned.
+                if (1..=2).contains(&c) || c == 8 {
+                    format!("{s:<0$}", width[c])
+                } else {
+                    format!("{s:>0$}", width[c])
+                }
+            })
+            .collect::<Vec<_>>()
+            .join("  ")
+    };
+    writeln!(w, "{}", line(head.to_vec()).trim_end())?;
+    for row in &rows {
+        writeln!(w, "{}", line(row.iter().map(String::as_str).collect()).trim_end())?;
+    }
+    writeln!(w, "report: {}", md.display())
 }

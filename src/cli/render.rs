@@ -1,10 +1,146 @@
-//! `brdfkit render` (not implemented yet).
+//! `brdfkit render`: a material's sphere, or the lecture's figures.
+
+use anyhow::Context;
+use brdfkit::render::seed::{seed_figure_paths, seed_figures_sized};
+use brdfkit::render::{render_brdf_sphere, SphereOptions};
+use brdfkit::{Error, Material};
+use std::path::{Path, PathBuf};
 
 /// Arguments of `brdfkit render`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+#[command(
+    group(clap::ArgGroup::new("what").required(true).args(["material", "seed_figures"])),
+    after_help = "\
+Examples:
+  brdfkit render --material phong.json -o phong.png
+  brdfkit render --seed-figures -o figures
+
+MAT.json is a material, e.g.
+  {\"model\": \"phong\", \"params\": {\"rho_d\": [0.5, 0.1, 0.1], \"rho_s\": 0.4, \"f\": 60}}
+or the output of `brdfkit fit --json` (its \"material\" field is rendered).
+With --material, OUT names the PNG and its EXR twin: `-o phong.png`,
+`-o phong.exr` and `-o phong` all write phong.png (8-bit sRGB) and phong.exr
+(linear f32). The sphere (--size pixels, 256 by default) is seen from +z under a
+key and a fill light; the BRDF is evaluated at 610, 550 and 465 nm for r, g, b.
+
+With --seed-figures, OUT is a directory (created if missing) that receives the
+lecture's rows of spheres, one PNG and one EXR per row: ambient coefficient
+rising, diffuse coefficient rising, specular coefficient rising, specular
+exponent falling, the full Phong model in colour, and mirror against halfway
+lobes. --size is then the size of each sphere (128 by default).
+
+Existing files are kept unless --force (exit 1, nothing written).")]
+pub struct Args {
+    /// Render the material in this JSON file.
+    #[arg(long, value_name = "MAT.json")]
+    material: Option<PathBuf>,
+    /// Draw the lecture's rows of spheres into the directory OUT.
+    #[arg(long)]
+    seed_figures: bool,
+    /// Output: the image (PNG and EXR) for --material, a directory for --seed-figures.
+    #[arg(short = 'o', long = "output", value_name = "OUT")]
+    output: PathBuf,
+    /// Image size in pixels (each sphere's size with --seed-figures).
+    #[arg(long, value_name = "N")]
+    size: Option<usize>,
+    /// Samples per pixel along each axis, for antialiasing (--material only).
+    #[arg(long, value_name = "N", default_value_t = 2)]
+    supersample: usize,
+    /// Overwrite existing files.
+    #[arg(long)]
+    force: bool,
+}
+
+fn usage(e: impl std::fmt::Display) -> anyhow::Error {
+    anyhow::Error::new(super::UsageError(e.to_string()))
+}
+
+/// The PNG and EXR paths of `-o OUT` for `--material`.
+fn image_paths(out: &Path) -> anyhow::Result<(PathBuf, PathBuf)> {
+    let ext = out
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase());
+    match ext.as_deref() {
+        None | Some("png") | Some("exr") => {
+            Ok((out.with_extension("png"), out.with_extension("exr")))
+        }
+        Some(e) => Err(usage(format!(
+            "-o {}: the output must end in .png or .exr (or have no extension), not .{e}",
+            out.display()
+        ))),
+    }
+}
+
+/// A material from JSON: the material itself, or any object with a
+/// `material` field (the output of `brdfkit fit --json`).
+fn parse_material(text: &str) -> serde_json::Result<Material> {
+    let v: serde_json::Value = serde_json::from_str(text)?;
+    match v.get("material") {
+        Some(m) if v.get("model").is_none() || v.get("params").is_none() => {
+            serde_json::from_value(m.clone())
+        }
+        _ => serde_json::from_value(v),
+    }
+}
 
 /// Runs `brdfkit render`.
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("`render` is not implemented yet")
+pub fn run(args: Args) -> anyhow::Result<()> {
+    const MAX_SIZE: usize = 8192;
+    if let Some(n) = args.size {
+        if n == 0 || n > MAX_SIZE {
+            return Err(usage(format!("--size {n} is not in 1..={MAX_SIZE}")));
+        }
+    }
+    if args.supersample == 0 || args.supersample > 8 {
+        return Err(usage(format!(
+            "--supersample {} is not in 1..=8",
+            args.supersample
+        )));
+    }
+    if args.seed_figures {
+        let dir = &args.output;
+        if dir.is_file() {
+            return Err(usage(format!(
+                "-o {}: --seed-figures needs a directory, not a file",
+                dir.display()
+            )));
+        }
+        if !args.force {
+            if let Some(p) = seed_figure_paths(dir).into_iter().find(|p| p.exists()) {
+                return Err(Error::Exists(p).into());
+            }
+        }
+        let written = seed_figures_sized(dir, args.size.unwrap_or(128), args.force)
+            .with_context(|| format!("writing the seed figures to {}", dir.display()))?;
+        for p in written {
+            println!("{}", p.display());
+        }
+        return Ok(());
+    }
+    let Some(mat_path) = args.material else {
+        return Err(usage("give --material MAT.json or --seed-figures"));
+    };
+    let (png, exr) = image_paths(&args.output)?;
+    if !args.force {
+        for p in [&png, &exr] {
+            if p.exists() {
+                return Err(Error::Exists(p.clone()).into());
+            }
+        }
+    }
+    let text = std::fs::read_to_string(&mat_path)
+        .with_context(|| format!("reading {}", mat_path.display()))?;
+    let material = parse_material(&text)
+        .with_context(|| format!("{}: not a material", mat_path.display()))?;
+    let opts = SphereOptions {
+        size: args.size.unwrap_or(256),
+        supersample: args.supersample,
+        ..SphereOptions::default()
+    };
+    let img = render_brdf_sphere(material.as_brdf(), &opts);
+    img.write_png(&png, args.force)?;
+    println!("{}", png.display());
+    img.write_exr(&exr, args.force)?;
+    println!("{}", exr.display());
+    Ok(())
 }

@@ -17,8 +17,8 @@
 //!   CIE 015:2018): a Planckian radiator, in the form
 //!   S_A(λ) = 100 · (560/λ)⁵ · (e^(c₂/(560·T)) − 1) / (e^(c₂/(λ·T)) − 1),
 //!   λ in nm, with c₂ = 1.435 × 10⁷ nm·K and T = 2848 K, normalised to 100 at
-//!   560 nm. (That ratio c₂/T is, to 2 × 10⁻⁴, the same as c₂ = 1.4388 × 10⁷ nm·K with
-//!   T = 2856 K on the current temperature scale: "2856 K" is the nominal
+//!   560 nm. (That ratio c₂/T is, to 2 × 10⁻⁴, the same as
+//!   c₂ = 1.4388 × 10⁷ nm·K with T = 2856 K on the current temperature scale: "2856 K" is the nominal
 //!   colour temperature of A. Using c₂ = 1.435 × 10⁷ with T = 2856 K would be a
 //!   different, bluer source: xy ≈ (0.44696, 0.40726) instead of
 //!   (0.44757, 0.40745).) [`illuminant_a`] evaluates this formula directly;
@@ -33,7 +33,8 @@
 //!   computations*) recommends for 5 nm data, the two points beyond each end
 //!   extrapolated with that report's coefficients. This reproduces the CIE's
 //!   own 1 nm table to about 10⁻⁴ (x̄(551) = 0.448794 against the CIE's
-//!   0.4487953), where linear interpolation is off by up to 10⁻³. They are
+//!   0.4487953), where linear interpolation is off by more than 10⁻³ in
+//!   places (z̄(472): 1.18934 against 1.1878243). They are
 //!   zero outside 360–830 nm and clamped at 0 (the interpolant may dip below
 //!   zero by ~10⁻⁷ where z̄ reaches 0).
 //! - D65 is interpolated linearly: its 5 nm values are themselves the linear
@@ -180,7 +181,7 @@ pub const D65_SPD: [f64; 107] = [
 
 /// Chromaticity (x, y) of the D65 white point as the sRGB standard
 /// (IEC 61966-2-1) fixes it: (0.3127, 0.3290). The D65 spectrum integrated
-/// against the 5 nm observer gives (0.31271, 0.32901).
+/// against the observer ([`super::illuminant_xyz`]) gives (0.312728, 0.329024).
 pub const D65_WHITE_XY: [f64; 2] = [0.3127, 0.3290];
 
 /// Chromaticities (x, y) of the sRGB primaries red, green and blue
@@ -196,8 +197,8 @@ fn table_position(start: f64, len: usize, lambda_nm: f64) -> Option<(usize, f64)
     if t.is_nan() || t < 0.0 || t > last {
         return None;
     }
-    // 0 ≤ t ≤ last, so the floor is a valid index; the last sample is its own
-    // interval start with weight 0.
+    // 0 ≤ t ≤ last, so the floor is a valid index; at the last sample the
+    // interval is the last one (i = len − 2) with fraction 1.
     let i = (t.floor() as usize).min(len - 2);
     Some((i, t - i as f64))
 }

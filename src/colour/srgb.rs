@@ -132,10 +132,10 @@ pub fn clamp_rgb(rgb: [f64; 3]) -> [f64; 3] {
 }
 
 /// How far outside [0, 1] a component may be and still count as in gamut:
-/// 10⁻³ (a fifth of an 8-bit step at full scale). It absorbs rounding and the
-/// small difference between the computed D65 white (0.31271, 0.32901) and the
-/// sRGB white (0.3127, 0.3290): the perfect white reflector under D65 is linear
-/// sRGB (0.99988, 1.00009, 1.00001).
+/// 10⁻³ of linear light (about a ninth of an 8-bit step near white). It absorbs
+/// rounding and the small difference between the computed D65 white
+/// (0.312728, 0.329024) and the sRGB white (0.3127, 0.3290): the perfect white
+/// reflector under D65 is linear sRGB (1.000006, 1.000076, 0.999823).
 pub const GAMUT_TOLERANCE: f64 = 1e-3;
 
 /// An RGB colour clamped into [0, 1]³ with a record of whether that changed

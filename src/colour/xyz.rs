@@ -96,7 +96,7 @@ fn knots(extra: impl Iterator<Item = f64>) -> Vec<f64> {
     k
 }
 
-/// ∫ f(λ) · [x̄, ȳ, z̄](λ) dλ over 360–830 nm, exact for an `f` that is a
+/// ∫ f(λ) · (x̄, ȳ, z̄)(λ) dλ over 360–830 nm, exact for an `f` that is a
 /// polynomial of degree ≤ 2 between consecutive knots (see the module docs).
 fn integrate_cmf(f: impl Fn(f64) -> f64, knots: &[f64]) -> [f64; 3] {
     // 4-point Gauss–Legendre on [−1, 1] (exact to degree 7).
@@ -127,7 +127,7 @@ fn integrate_cmf(f: impl Fn(f64) -> f64, knots: &[f64]) -> [f64; 3] {
     acc
 }
 
-/// Unnormalised tristimulus values ∫ S(λ) [x̄, ȳ, z̄](λ) dλ (λ in nm, so in
+/// Unnormalised tristimulus values ∫ S(λ) (x̄, ȳ, z̄)(λ) dλ (λ in nm, so in
 /// units of S × nm) of a spectrum given as samples (λ nm, value).
 ///
 /// Errors when the samples are empty, not finite, or λ is not strictly

@@ -7,8 +7,11 @@
 //! solution, these steps minimise Σ w·ρ(R, y)² directly (ρ the metric's
 //! residual), with the Jacobian accumulated in one streaming pass (no n × p
 //! matrix): per sample and channel only ρd_c, ρs_c, the log-shape u and F0
-//! are non-zero. ∂/∂u of the specular bases is a central difference in u
-//! (step 10⁻⁵), which changes the rate of convergence, not the fixed point.
+//! are non-zero. ∂/∂u of the specular bases is analytic except for the Smith
+//! masking terms (a central difference there, which changes the rate of
+//! convergence, not the fixed point). The steps stop when one moves no
+//! parameter by more than 10⁻¹¹ (relative) or gains less than 10⁻¹² of the
+//! error.
 //! Bounds are kept by projection; a parameter that sits on a bound with its
 //! gradient pointing outwards is held there for the step.
 
@@ -57,24 +60,17 @@ fn accumulate(pr: &Problem<'_>, metric: Metric, floor: f64, x: &Full, free: &Fre
     let mut jtj = DMatrix::<f64>::zeros(p, p);
     let mut jtr = DVector::<f64>::zeros(p);
     let mut sse = 0.0;
-    let ys = pr.samples.all_values();
-    let w = pr.samples.weight();
-    let cos_i = &pr.samples.pairs().wi_z;
-    let h = 1e-5;
+    // the problem's own (bucket) order, consistently for every array
+    let ys = &pr.y;
+    let w = &pr.wt;
+    let cos_i = &pr.cos_i;
     let shape = x.u.exp();
-    let (nf, nfp, nfm) = (pr.norm_factor(shape), pr.norm_factor((x.u + h).exp()), pr.norm_factor((x.u - h).exp()));
+    let norm = pr.norm_factor_d(shape);
     for k in range {
         if w[k] == 0.0 {
             continue;
         }
-        let (s1, s2) = pr.spec_bases(k, shape, nf);
-        let (d1, d2) = if free.u {
-            let (a1, a2) = pr.spec_bases(k, (x.u + h).exp(), nfp);
-            let (b1, b2) = pr.spec_bases(k, (x.u - h).exp(), nfm);
-            ((a1 - b1) / (2.0 * h), (a2 - b2) / (2.0 * h))
-        } else {
-            (0.0, 0.0)
-        };
+        let (s1, s2, d1, d2) = pr.spec_bases_du(k, shape, norm);
         let b0 = pr.b0[k];
         for c in 0..nc {
             let (spec, dspec, df0) = if free.schlick {
@@ -230,12 +226,16 @@ pub(crate) fn polish(pr: &Problem<'_>, metric: Metric, floor: f64, mut x: Full, 
             passes += 1;
             if an.sse.is_finite() && an.sse <= acc.sse {
                 let rel = (acc.sse - an.sse) / acc.sse.max(f64::MIN_POSITIVE);
+                let moved = active
+                    .iter()
+                    .map(|&i| (get(&xn, i) - get(&x, i)).abs() / (get(&x, i).abs() + 1e-3))
+                    .fold(0.0, f64::max);
                 x = xn;
                 acc = an;
                 lambda = (lambda / 10.0).max(1e-12);
                 // stop once a step gains less than 1e-12 of the error: the
                 // fixed point is reached to working precision
-                improved = rel > 1e-12;
+                improved = rel > 1e-12 && moved > 1e-11;
                 break;
             }
             lambda *= 10.0;

@@ -54,44 +54,145 @@ pub(crate) struct CtGeometry {
 }
 
 /// The table with its metric weights and precomputed geometry.
+///
+/// The samples are stored in their own order: sorted into buckets by how
+/// long their specular basis stays non-negligible as the lobe sharpens, so
+/// that for a shape parameter only a prefix holds samples whose basis exceeds
+/// e^−[`NEGLIGIBLE`] — a Phong lobe c^f with f·ln c < −50, a Beckmann
+/// exp(−tan²θh/m²) with tan²θh/m² > 50 — and the Gram sums skip the rest.
+/// The diffuse parts of the sums do not depend on the shape and are
+/// computed once.
 #[derive(Debug, Clone)]
 pub(crate) struct Problem<'a> {
     pub samples: &'a SampleSet,
-    /// 1/π above the horizon, 0 on it.
+    /// 1/π above the horizon, 0 on it (problem order).
     pub b0: Vec<f64>,
+    /// Values per channel (problem order).
+    pub y: Vec<Vec<f64>>,
+    /// The table's weights (problem order).
+    pub wt: Vec<f64>,
+    /// cos θi (problem order).
+    pub cos_i: Vec<f64>,
     /// Metric weights: one column shared by all channels, or one per channel.
     pub w: Vec<Vec<f64>>,
     pub spec: Specular,
+    /// Start of each activity bucket, and the total at the end.
+    bucket_start: Vec<usize>,
+    /// The shape-independent (diffuse) part of every channel's Gram matrix.
+    static_part: Grams,
 }
+
+/// A basis below e^−NEGLIGIBLE of its peak is left out of the search's sums
+/// (the final polish uses every sample).
+pub(crate) const NEGLIGIBLE: f64 = 50.0;
+/// Number of activity buckets between the ends of the shape range.
+const BUCKETS: usize = 48;
+/// The shape range the buckets span (wider than any fitting range).
+const PHONG_SPAN: (f64, f64) = (0.5, 1e8);
+const CT_SPAN: (f64, f64) = (1e-7, 10.0);
 
 /// Per-channel Gram accumulations for bases (b0, s1, s2).
 pub(crate) type Grams = Vec<Gram<3>>;
 
 impl<'a> Problem<'a> {
-    /// Precomputes the geometry of `samples` for `spec_kind`.
+    /// Precomputes the geometry of `samples` for `spec`.
     pub fn new(samples: &'a SampleSet, metric: Metric, spec: SpecKind) -> Self {
         let p = samples.pairs();
         let n = samples.len();
-        let cos_i: Vec<f64> = p.wi_z.clone();
-        let b0: Vec<f64> = (0..n)
-            .map(|k| if p.wi_z[k] > 0.0 && p.wv_z[k] > 0.0 { INV_PI } else { 0.0 })
-            .collect();
         let y_max = samples
             .all_values()
             .iter()
             .flat_map(|c| c.iter())
             .fold(0.0f64, |a, &b| a.max(b));
         let floor = Metric::relative_floor(y_max);
-        let wt = samples.weight();
+
+        // Geometry in the table's order, and each sample's activity bucket.
+        let mut ln_c = Vec::new();
+        let mut ct: Option<CtGeometry> = None;
+        let mut bucket = vec![0usize; n];
+        let never = BUCKETS + 1;
+        match spec {
+            SpecKind::None => bucket.fill(never),
+            SpecKind::Phong { lobe, .. } => {
+                let (lo, hi) = (PHONG_SPAN.0.ln(), PHONG_SPAN.1.ln());
+                let step = (hi - lo) / BUCKETS as f64;
+                ln_c = crate::par::map_collect(n, |k| {
+                    let c = lobe.cosine(p.wi(k), p.wv(k));
+                    if c > 0.0 {
+                        c.ln()
+                    } else {
+                        f64::NEG_INFINITY
+                    }
+                });
+                for k in 0..n {
+                    // needed while f < F = NEGLIGIBLE / (−ln c); descending F
+                    let l = ln_c[k];
+                    bucket[k] = if l == f64::NEG_INFINITY {
+                        never
+                    } else if l >= 0.0 {
+                        0
+                    } else {
+                        let big_f = (NEGLIGIBLE / -l).ln();
+                        ((hi - big_f) / step).floor().clamp(0.0, BUCKETS as f64) as usize
+                    };
+                }
+            }
+            SpecKind::CookTorrance { d, g, fixed_fresnel } => {
+                let geo = ct_geometry(samples, d, g, fixed_fresnel);
+                let (lo, hi) = (CT_SPAN.0.ln(), CT_SPAN.1.ln());
+                let step = (hi - lo) / BUCKETS as f64;
+                let skips = matches!(d, Distribution::Beckmann);
+                for k in 0..n {
+                    // Beckmann: needed while m > M = sqrt(tan²θh / NEGLIGIBLE); ascending M
+                    bucket[k] = if geo.q[k] == 0.0 {
+                        never
+                    } else if !skips || geo.tan2_h[k] == 0.0 {
+                        0
+                    } else {
+                        let big_m = (geo.tan2_h[k] / NEGLIGIBLE).sqrt().ln();
+                        ((big_m - lo) / step).floor().clamp(0.0, BUCKETS as f64) as usize
+                    };
+                }
+                ct = Some(geo);
+            }
+        }
+        // Counting sort into buckets (stable).
+        let mut count = vec![0usize; BUCKETS + 3];
+        for &b in &bucket {
+            count[b + 1] += 1;
+        }
+        for i in 1..count.len() {
+            count[i] += count[i - 1];
+        }
+        let bucket_start = count.clone();
+        let mut order = vec![0usize; n];
+        let mut next = count;
+        for (k, &b) in bucket.iter().enumerate() {
+            order[next[b]] = k;
+            next[b] += 1;
+        }
+        let permute = |v: &[f64]| crate::par::map_collect(n, |i| v[order[i]]);
+
+        let cos_i = permute(&p.wi_z);
+        let b0: Vec<f64> = crate::par::map_collect(n, |i| {
+            let k = order[i];
+            if p.wi_z[k] > 0.0 && p.wv_z[k] > 0.0 {
+                INV_PI
+            } else {
+                0.0
+            }
+        });
+        let y: Vec<Vec<f64>> = samples.all_values().iter().map(|c| permute(c)).collect();
+        let wt = permute(samples.weight());
         let w = match metric {
             Metric::L2 | Metric::Cosine => vec![(0..n)
                 .map(|k| metric.weight(wt[k], cos_i[k], 0.0, floor))
                 .collect()],
-            Metric::Log | Metric::Relative => (0..samples.channels().len())
-                .map(|c| {
-                    let y = samples.values(c);
+            Metric::Log | Metric::Relative => y
+                .iter()
+                .map(|yc| {
                     (0..n)
-                        .map(|k| metric.weight(wt[k], cos_i[k], y[k], floor))
+                        .map(|k| metric.weight(wt[k], cos_i[k], yc[k], floor))
                         .collect()
                 })
                 .collect(),
@@ -99,73 +200,75 @@ impl<'a> Problem<'a> {
         let spec = match spec {
             SpecKind::None => Specular::None,
             SpecKind::Phong { lobe, norm } => Specular::Phong {
-                ln_c: (0..n)
-                    .map(|k| {
-                        let c = lobe.cosine(p.wi(k), p.wv(k));
-                        if c > 0.0 {
-                            c.ln()
-                        } else {
-                            f64::NEG_INFINITY
-                        }
-                    })
-                    .collect(),
+                ln_c: permute(&ln_c),
                 lobe,
                 norm,
             },
-            SpecKind::CookTorrance { d, g, fixed_fresnel } => {
-                let mut geo = CtGeometry {
-                    d,
-                    g,
-                    tan2_h: Vec::with_capacity(n),
-                    q: Vec::with_capacity(n),
-                    cos_i: Vec::new(),
-                    cos_v: Vec::new(),
-                    fresnel: Vec::with_capacity(n),
-                    schlick: fixed_fresnel.is_none(),
-                };
-                let smith = !matches!(g, Masking::Vcavity);
-                for k in 0..n {
-                    let (wi, wv) = (p.wi(k), p.wv(k));
-                    let (mut t2, mut q, mut fr) = (0.0, 0.0, 0.0);
-                    if wi.z > 0.0 && wv.z > 0.0 {
-                        let h = (wi + wv).normalize();
-                        let c2 = h.z * h.z;
-                        let c4 = c2 * c2;
-                        let v_h = wv.dot(h).clamp(0.0, 1.0);
-                        if c4 >= 1e-16 {
-                            t2 = (1.0 - c2).max(0.0) / c2;
-                            let gv = if smith {
-                                1.0
-                            } else {
-                                Masking::Vcavity.g(d, 1.0, wi.z, wv.z, h.z, v_h)
-                            };
-                            q = gv / (4.0 * wi.z * wv.z * c4);
-                        }
-                        fr = match fixed_fresnel {
-                            None => (1.0 - v_h).powi(5),
-                            Some(FixedFresnel::Dielectric(eta)) => fresnel::dielectric(eta, v_h),
-                            Some(FixedFresnel::Conductor(eta, kk)) => {
-                                fresnel::conductor(eta, kk, v_h)
-                            }
-                        };
-                    }
-                    geo.tan2_h.push(t2);
-                    geo.q.push(q);
-                    geo.fresnel.push(fr);
-                    if smith {
-                        geo.cos_i.push(wi.z);
-                        geo.cos_v.push(wv.z);
-                    }
-                }
-                Specular::CookTorrance(geo)
+            SpecKind::CookTorrance { .. } => {
+                // `ct` is set in the Cook–Torrance arm above
+                let geo = ct.unwrap_or_else(|| ct_geometry(samples, Distribution::Beckmann, Masking::Vcavity, None));
+                let opt = |v: &[f64]| if v.is_empty() { Vec::new() } else { permute(v) };
+                Specular::CookTorrance(CtGeometry {
+                    tan2_h: permute(&geo.tan2_h),
+                    q: permute(&geo.q),
+                    cos_i: opt(&geo.cos_i),
+                    cos_v: opt(&geo.cos_v),
+                    fresnel: permute(&geo.fresnel),
+                    ..geo
+                })
             }
         };
-        Problem {
+        let mut pr = Problem {
             samples,
             b0,
+            y,
+            wt,
+            cos_i,
             w,
             spec,
-        }
+            bucket_start,
+            static_part: Vec::new(),
+        };
+        pr.static_part = pr.diffuse_sums();
+        pr
+    }
+
+    /// Number of leading samples whose specular basis may matter at `shape`.
+    pub fn active_end(&self, shape: f64) -> usize {
+        let b = match &self.spec {
+            Specular::None => return 0,
+            Specular::Phong { .. } => {
+                let (lo, hi) = (PHONG_SPAN.0.ln(), PHONG_SPAN.1.ln());
+                let step = (hi - lo) / BUCKETS as f64;
+                ((hi - shape.ln()) / step).floor()
+            }
+            Specular::CookTorrance(_) => {
+                let (lo, hi) = (CT_SPAN.0.ln(), CT_SPAN.1.ln());
+                let step = (hi - lo) / BUCKETS as f64;
+                ((shape.ln() - lo) / step).floor()
+            }
+        };
+        let b = if b.is_nan() { BUCKETS as f64 } else { b.clamp(0.0, BUCKETS as f64) } as usize;
+        self.bucket_start[b + 1]
+    }
+
+    /// The diffuse (b0, y) parts of every channel's Gram matrix.
+    fn diffuse_sums(&self) -> Grams {
+        let n = self.b0.len();
+        (0..self.channels())
+            .map(|c| {
+                let w = if self.w.len() == 1 { &self.w[0] } else { &self.w[c] };
+                let y = &self.y[c];
+                let mut g = Gram::<3>::default();
+                for k in 0..n {
+                    let wb = w[k] * self.b0[k];
+                    g.g[0][0] += wb * self.b0[k];
+                    g.r[0] += wb * y[k];
+                    g.yy += w[k] * y[k] * y[k];
+                }
+                g
+            })
+            .collect()
     }
 
     /// Number of channels.
@@ -210,6 +313,55 @@ impl<'a> Problem<'a> {
                     (bd * g.fresnel[k], 0.0)
                 }
             }
+        }
+    }
+
+    /// The specular bases of sample `k` and their derivatives with respect to
+    /// u = ln(shape): (s1, s2, ∂s1/∂u, ∂s2/∂u). Analytic for Phong and for
+    /// Cook–Torrance with V-cavity G; a central difference in u (step 10⁻⁵)
+    /// for the Smith terms, whose G depends on m.
+    #[inline(always)]
+    pub(crate) fn spec_bases_du(&self, k: usize, shape: f64, norm: (f64, f64)) -> (f64, f64, f64, f64) {
+        match &self.spec {
+            Specular::None => (0.0, 0.0, 0.0, 0.0),
+            Specular::Phong { ln_c, .. } => {
+                let e = fastmath::exp(shape * ln_c[k]);
+                if e == 0.0 {
+                    return (0.0, 0.0, 0.0, 0.0);
+                }
+                // s = N(f) e^{f ln c};  ds/du = f (N' + N ln c) e^{f ln c}
+                let s1 = norm.0 * e;
+                (s1, 0.0, shape * (norm.1 + norm.0 * ln_c[k]) * e, 0.0)
+            }
+            Specular::CookTorrance(g) => {
+                let (s1, s2) = self.spec_bases(k, shape, 1.0);
+                if s1 == 0.0 && s2 == 0.0 {
+                    return (0.0, 0.0, 0.0, 0.0);
+                }
+                if matches!(g.g, Masking::Vcavity) {
+                    let m2 = shape * shape;
+                    let t2 = g.tan2_h[k];
+                    // d ln D / d ln m
+                    let dl = match g.d {
+                        Distribution::Beckmann => 2.0 * t2 / m2 - 2.0,
+                        Distribution::Ggx => 2.0 - 4.0 * m2 / (m2 + t2),
+                    };
+                    (s1, s2, s1 * dl, s2 * dl)
+                } else {
+                    let h: f64 = 1e-5;
+                    let (a1, a2) = self.spec_bases(k, shape * h.exp(), 1.0);
+                    let (b1, b2) = self.spec_bases(k, shape * (-h).exp(), 1.0);
+                    (s1, s2, (a1 - b1) / (2.0 * h), (a2 - b2) / (2.0 * h))
+                }
+            }
+        }
+    }
+
+    /// The Phong normalisation N(f) and dN/df ((1, 0) for other models).
+    pub(crate) fn norm_factor_d(&self, shape: f64) -> (f64, f64) {
+        match &self.spec {
+            Specular::Phong { lobe, norm, .. } => norm.factor(*lobe, shape),
+            _ => (1.0, 0.0),
         }
     }
 
@@ -261,108 +413,75 @@ impl<'a> Problem<'a> {
         }
     }
 
-    /// Accumulates the Gram matrices of bases (b0, s1, s2) over samples
-    /// `range` for every channel.
+    /// Accumulates the shape-dependent entries of the Gram matrices (those
+    /// with s1 or s2) over samples `range`, for every channel.
     fn accumulate_range(&self, shape: f64, norm_f: f64, range: std::ops::Range<usize>) -> Grams {
         let nc = self.channels();
         let mut out = vec![Gram::<3>::default(); nc];
-        let ys = self.samples.all_values();
         let len = range.len();
         let mut s1 = vec![0.0; len];
         let mut s2 = vec![0.0; len];
         self.fill_bases(shape, norm_f, range.clone(), &mut s1, &mut s2);
         let b0 = &self.b0[range.clone()];
-        if self.w.len() == 1 {
-            // Shared weights: one Gram matrix, per-channel right-hand sides.
-            // Four independent lanes per sum let the compiler vectorise the
-            // reductions without reassociating a single chain.
-            let w = &self.w[0][range.clone()];
-            const L: usize = 4;
-            let mut g = [[0.0; L]; 6];
-            let blocks = len / L;
+        // Four independent lanes per sum let the compiler vectorise the
+        // reductions without reassociating a single chain.
+        const L: usize = 4;
+        let blocks = len / L;
+        let sum = |lanes: &[f64; L]| lanes.iter().sum::<f64>();
+        let shared = self.w.len() == 1;
+        let mut gm = [0.0; 5];
+        for (c, o) in out.iter_mut().enumerate() {
+            let y = &self.y[c][range.clone()];
+            let w = if shared { &self.w[0][range.clone()] } else { &self.w[c][range.clone()] };
+            let first = c == 0 || !shared;
+            let mut acc = [[0.0; L]; 9];
             for blk in 0..blocks {
                 for l in 0..L {
                     let k = blk * L + l;
-                    let (wk, a, b, c) = (w[k], b0[k], s1[k], s2[k]);
-                    g[0][l] += wk * a * a;
-                    g[1][l] += wk * a * b;
-                    g[2][l] += wk * a * c;
-                    g[3][l] += wk * b * b;
-                    g[4][l] += wk * b * c;
-                    g[5][l] += wk * c * c;
+                    let (wk, a, b, d) = (w[k], b0[k], s1[k], s2[k]);
+                    let wy = wk * y[k];
+                    acc[0][l] += wy * b;
+                    acc[1][l] += wy * d;
+                    if first {
+                        let wb = wk * b;
+                        let wd = wk * d;
+                        acc[2][l] += wb * a;
+                        acc[3][l] += wd * a;
+                        acc[4][l] += wb * b;
+                        acc[5][l] += wb * d;
+                        acc[6][l] += wd * d;
+                    }
                 }
             }
-            let mut gs = [0.0; 6];
-            for (i, lanes) in g.iter().enumerate() {
-                gs[i] = lanes.iter().sum();
+            let mut t = [0.0; 7];
+            for (i, lanes) in acc.iter().take(7).enumerate() {
+                t[i] = sum(lanes);
             }
             for k in blocks * L..len {
-                let (wk, a, b, c) = (w[k], b0[k], s1[k], s2[k]);
-                gs[0] += wk * a * a;
-                gs[1] += wk * a * b;
-                gs[2] += wk * a * c;
-                gs[3] += wk * b * b;
-                gs[4] += wk * b * c;
-                gs[5] += wk * c * c;
-            }
-            let gm = [[gs[0], gs[1], gs[2]], [gs[1], gs[3], gs[4]], [gs[2], gs[4], gs[5]]];
-            for (c, o) in out.iter_mut().enumerate() {
-                let y = &ys[c][range.clone()];
-                let mut acc = [[0.0; L]; 4];
-                for blk in 0..blocks {
-                    for l in 0..L {
-                        let k = blk * L + l;
-                        let wy = w[k] * y[k];
-                        acc[0][l] += wy * b0[k];
-                        acc[1][l] += wy * s1[k];
-                        acc[2][l] += wy * s2[k];
-                        acc[3][l] += wy * y[k];
-                    }
-                }
-                let mut a = [0.0; 4];
-                for (i, lanes) in acc.iter().enumerate() {
-                    a[i] = lanes.iter().sum();
-                }
-                for k in blocks * L..len {
-                    let wy = w[k] * y[k];
-                    a[0] += wy * b0[k];
-                    a[1] += wy * s1[k];
-                    a[2] += wy * s2[k];
-                    a[3] += wy * y[k];
-                }
-                o.g = gm;
-                o.r = [a[0], a[1], a[2]];
-                o.yy = a[3];
-            }
-        } else {
-            for (i, k) in range.enumerate() {
-                let b = [b0[i], s1[i], s2[i]];
-                for (c, o) in out.iter_mut().enumerate() {
-                    let wk = self.w[c][k];
-                    let y = ys[c][k];
-                    for p in 0..3 {
-                        for q in p..3 {
-                            o.g[p][q] += wk * b[p] * b[q];
-                        }
-                        o.r[p] += wk * b[p] * y;
-                    }
-                    o.yy += wk * y * y;
+                let (wk, a, b, d) = (w[k], b0[k], s1[k], s2[k]);
+                let wy = wk * y[k];
+                t[0] += wy * b;
+                t[1] += wy * d;
+                if first {
+                    t[2] += wk * b * a;
+                    t[3] += wk * d * a;
+                    t[4] += wk * b * b;
+                    t[5] += wk * b * d;
+                    t[6] += wk * d * d;
                 }
             }
-            for o in &mut out {
-                for p in 0..3 {
-                    for q in 0..p {
-                        o.g[p][q] = o.g[q][p];
-                    }
-                }
+            if first {
+                gm = [t[2], t[3], t[4], t[5], t[6]];
             }
+            o.g = [[0.0, gm[0], gm[1]], [gm[0], gm[2], gm[3]], [gm[1], gm[3], gm[4]]];
+            o.r = [0.0, t[0], t[1]];
         }
         out
     }
 
     /// Gram matrices of every channel for the shape parameter `shape`.
     pub fn grams(&self, shape: f64) -> Grams {
-        let n = self.samples.len();
+        let n = self.active_end(shape);
         let norm_f = self.norm_factor(shape);
         let add = |mut a: Grams, b: Grams| {
             for (x, y) in a.iter_mut().zip(&b) {
@@ -375,15 +494,64 @@ impl<'a> Problem<'a> {
             use rayon::prelude::*;
             if n > 2 * CHUNK {
                 let chunks = n.div_ceil(CHUNK);
-                return (0..chunks)
+                let dynamic = (0..chunks)
                     .into_par_iter()
                     .map(|i| self.accumulate_range(shape, norm_f, i * CHUNK..((i + 1) * CHUNK).min(n)))
                     .reduce(|| vec![Gram::<3>::default(); self.channels()], add);
+                return add(dynamic, self.static_part.clone());
             }
         }
-        let _ = add;
-        self.accumulate_range(shape, norm_f, 0..n)
+        add(self.accumulate_range(shape, norm_f, 0..n), self.static_part.clone())
     }
+}
+
+/// The Cook–Torrance geometry of every sample, in the table's order.
+fn ct_geometry(samples: &SampleSet, d: Distribution, g: Masking, fixed_fresnel: Option<FixedFresnel>) -> CtGeometry {
+    let p = samples.pairs();
+    let n = samples.len();
+    let mut geo = CtGeometry {
+        d,
+        g,
+        tan2_h: Vec::with_capacity(n),
+        q: Vec::with_capacity(n),
+        cos_i: Vec::new(),
+        cos_v: Vec::new(),
+        fresnel: Vec::with_capacity(n),
+        schlick: fixed_fresnel.is_none(),
+    };
+    let smith = !matches!(g, Masking::Vcavity);
+    for k in 0..n {
+        let (wi, wv) = (p.wi(k), p.wv(k));
+        let (mut t2, mut q, mut fr) = (0.0, 0.0, 0.0);
+        if wi.z > 0.0 && wv.z > 0.0 {
+            let h = (wi + wv).normalize();
+            let c2 = h.z * h.z;
+            let c4 = c2 * c2;
+            let v_h = wv.dot(h).clamp(0.0, 1.0);
+            if c4 >= 1e-16 {
+                t2 = (1.0 - c2).max(0.0) / c2;
+                let gv = if smith {
+                    1.0
+                } else {
+                    Masking::Vcavity.g(d, 1.0, wi.z, wv.z, h.z, v_h)
+                };
+                q = gv / (4.0 * wi.z * wv.z * c4);
+            }
+            fr = match fixed_fresnel {
+                None => (1.0 - v_h).powi(5),
+                Some(FixedFresnel::Dielectric(eta)) => fresnel::dielectric(eta, v_h),
+                Some(FixedFresnel::Conductor(eta, kk)) => fresnel::conductor(eta, kk, v_h),
+            };
+        }
+        geo.tan2_h.push(t2);
+        geo.q.push(q);
+        geo.fresnel.push(fr);
+        if smith {
+            geo.cos_i.push(wi.z);
+            geo.cos_v.push(wv.z);
+        }
+    }
+    geo
 }
 
 /// Which specular lobe a problem is built for.

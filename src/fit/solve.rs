@@ -344,6 +344,7 @@ pub fn fit(samples: &SampleSet, model: ModelKind, config: &FitConfig) -> Result<
         },
     };
     let problem = Problem::new(samples, config.metric, spec);
+    let t_setup = start.elapsed().as_secs_f64();
     let schlick = model == ModelKind::CookTorrance && fixed_fresnel.is_none();
     let f0_fixed = if schlick {
         fixed_channels(fx, "f0", &ch)?
@@ -473,8 +474,12 @@ pub fn fit(samples: &SampleSet, model: ModelKind, config: &FitConfig) -> Result<
         u: shape.ln(),
         f0: lin.f0.clone(),
     };
+    let t_search = start.elapsed().as_secs_f64();
     let (x, sse, passes) = polish(&obj.problem, config.metric, floor, start_point, &free, 12);
     obj.evaluations.fetch_add(passes, Ordering::Relaxed);
+    if std::env::var_os("BRDFKIT_PROFILE").is_some() {
+        eprintln!("profile: setup {t_setup:.4} s, search {:.4} s ({} passes), polish {:.4} s ({passes} passes)", t_search - t_setup, obj.evaluations.load(Ordering::Relaxed) - passes, start.elapsed().as_secs_f64() - t_search);
+    }
     let shape = if shape_free { x.u.exp() } else { shape };
     lin.rho_d = x.rho_d;
     lin.rho_s = x.rho_s;
@@ -616,23 +621,35 @@ pub fn errors(brdf: &dyn crate::Brdf, samples: &SampleSet, metric: Metric) -> Fi
         .flat_map(|c| c.iter())
         .fold(0.0f64, |a, &b| a.max(b));
     let floor = Metric::relative_floor(y_max);
-    let (mut sm, mut s2, mut sy, mut ws, mut mx) = (0.0, 0.0, 0.0, 0.0, 0.0f64);
-    let mut r = vec![0.0; samples.len()];
-    for c in 0..ch.len() {
-        brdf.eval_batch(ch.wavelength(c), samples.pairs().as_ref(), &mut r);
-        let y = samples.values(c);
-        for k in 0..samples.len() {
-            let e = r[k] - y[k];
-            let m = metric.residual(r[k], y[k], cos_i[k], floor);
-            sm += w[k] * m * m;
-            s2 += w[k] * e * e;
-            sy += w[k] * y[k] * y[k];
-            ws += w[k];
-            if w[k] > 0.0 {
-                mx = mx.max(e.abs());
+    let pairs = samples.pairs();
+    // (Σ w m², Σ w e², Σ w y², Σ w, max |e|) over a range of samples
+    let part = |range: std::ops::Range<usize>| -> [f64; 5] {
+        let mut acc = [0.0; 5];
+        let mut r = vec![0.0; range.len()];
+        for c in 0..ch.len() {
+            brdf.eval_batch(ch.wavelength(c), pairs.slice(range.clone()), &mut r);
+            let y = samples.values(c);
+            for (i, k) in range.clone().enumerate() {
+                let e = r[i] - y[k];
+                let m = metric.residual(r[i], y[k], cos_i[k], floor);
+                acc[0] += w[k] * m * m;
+                acc[1] += w[k] * e * e;
+                acc[2] += w[k] * y[k] * y[k];
+                acc[3] += w[k];
+                if w[k] > 0.0 {
+                    acc[4] = acc[4].max(e.abs());
+                }
             }
         }
-    }
+        acc
+    };
+    let [sm, s2, sy, ws, mx] = crate::par::chunked_reduce(
+        samples.len(),
+        1 << 15,
+        || [0.0; 5],
+        part,
+        |a, b| [a[0] + b[0], a[1] + b[1], a[2] + b[2], a[3] + b[3], a[4].max(b[4])],
+    );
     let ws = ws.max(f64::MIN_POSITIVE);
     let rmse = (s2 / ws).sqrt();
     let rms_y = (sy / ws).sqrt();

@@ -202,33 +202,47 @@ struct RowError {
     reason: String,
 }
 
-/// The parsed cells of a run of lines: one column per header column, and the
-/// 0-based relative line index of each row when `with_lines`.
+/// The parsed cells of a run of lines: one column per header column, the
+/// 0-based relative line index of each row when `with_lines`, and the number
+/// of `\n` in the run.
 struct Chunk {
     cols: Vec<Vec<f64>>,
     lines: Vec<usize>,
+    newlines: usize,
 }
 
-/// Parses the data lines of `body` (lines after the header).
+/// Parses the data lines of `body` (lines after the header) in one pass over
+/// its bytes: each field ends at the next `,` or `\n`.
 fn parse_rows(body: &str, h: &Header, with_lines: bool) -> std::result::Result<Chunk, RowError> {
+    let b = body.as_bytes();
+    let len = b.len();
     let n = h.kinds.len();
     // A capacity guess from the text length (≥ 2 bytes per cell), never from a header.
-    let guess = body.len() / (2 * n).max(1) / 4;
+    let guess = len / (2 * n).max(1) / 4;
     let mut cols: Vec<Vec<f64>> = (0..n).map(|_| Vec::with_capacity(guess)).collect();
     let mut lines = Vec::new();
-    for (rel_line, raw) in body.split('\n').enumerate() {
-        let line = raw.strip_suffix('\r').unwrap_or(raw);
-        if line.trim_ascii().is_empty() {
-            continue;
-        }
+    let mut rel_line = 0;
+    let mut pos = 0;
+    while pos < len {
         let mut k = 0;
-        for field in line.split(',') {
+        let mut start = pos;
+        let line_end = loop {
+            let mut e = start;
+            while e < len && b[e] != b',' && b[e] != b'\n' {
+                e += 1;
+            }
+            let end_of_line = e == len || b[e] == b'\n';
+            // Delimiters are ASCII, so `start` and `e` are char boundaries.
+            let field = &body[start..e];
+            if k == 0 && end_of_line && field.trim_ascii().is_empty() {
+                break e; // a blank line
+            }
             if k == n {
-                let found = line.split(',').count();
+                let rest = b[e..].iter().take_while(|&&c| c != b'\n').filter(|&&c| c == b',').count();
                 return Err(RowError {
                     rel_line,
                     column: None,
-                    reason: format!("{found} fields, the header has {n}"),
+                    reason: format!("{} fields, the header has {n}", n + 1 + rest),
                 });
             }
             match parse_cell(field, h.kinds[k]) {
@@ -242,19 +256,31 @@ fn parse_rows(body: &str, h: &Header, with_lines: bool) -> std::result::Result<C
                 }
             }
             k += 1;
+            if end_of_line {
+                if k < n {
+                    return Err(RowError {
+                        rel_line,
+                        column: Some(h.names[k].clone()),
+                        reason: format!("{k} fields, the header has {n}"),
+                    });
+                }
+                if with_lines {
+                    lines.push(rel_line);
+                }
+                break e;
+            }
+            start = e + 1;
+        };
+        if line_end < len {
+            rel_line += 1;
         }
-        if k < n {
-            return Err(RowError {
-                rel_line,
-                column: Some(h.names[k].clone()),
-                reason: format!("{k} fields, the header has {n}"),
-            });
-        }
-        if with_lines {
-            lines.push(rel_line);
-        }
+        pos = line_end + 1;
     }
-    Ok(Chunk { cols, lines })
+    Ok(Chunk {
+        cols,
+        lines,
+        newlines: rel_line,
+    })
 }
 
 /// Parses all data lines, on rayon's pool with the `parallel` feature;
@@ -271,24 +297,27 @@ fn parse_body(body: &str, first_line: usize, h: &Header, with_lines: bool, path:
             let pieces = split_at_lines(body, (body.len() / (4 * threads)).max(MIN_CHUNK));
             let parsed: Vec<_> = pieces
                 .par_iter()
-                .map(|p| (p.bytes().filter(|&b| b == b'\n').count(), parse_rows(p, h, with_lines)))
+                .map(|p| parse_rows(p, h, with_lines))
                 .collect();
             let mut out = Chunk {
                 cols: (0..h.kinds.len()).map(|_| Vec::new()).collect(),
                 lines: Vec::new(),
+                newlines: 0,
             };
-            let total: usize = parsed.iter().map(|(_, r)| r.as_ref().map_or(0, |c| c.cols[0].len())).sum();
+            let total: usize = parsed.iter().map(|r| r.as_ref().map_or(0, |c| c.cols[0].len())).sum();
             for c in &mut out.cols {
                 c.reserve_exact(total);
             }
             let mut offset = first_line;
-            for (newlines, r) in parsed {
+            for r in parsed {
                 let chunk = r.map_err(|e| to_error(offset, e))?;
+                let newlines = chunk.newlines;
                 for (dst, src) in out.cols.iter_mut().zip(chunk.cols) {
                     dst.extend_from_slice(&src);
                 }
                 out.lines.extend(chunk.lines.iter().map(|l| l + offset - first_line));
                 offset += newlines;
+                out.newlines += newlines;
             }
             return Ok(out);
         }

@@ -227,7 +227,7 @@ impl Figure for ErrorTimeFigure<'_> {
         if text && !self.reports.is_empty() {
             chart
                 .configure_series_labels()
-                .position(SeriesLabelPosition::UpperRight)
+                .position(SeriesLabelPosition::LowerLeft)
                 .background_style(WHITE.mix(0.85))
                 .border_style(BLACK)
                 .label_font((font::FAMILY, 14))
@@ -429,6 +429,9 @@ struct PolarFigure<'a> {
 const PANEL_W: u32 = 480;
 const PANEL_H: u32 = 300;
 
+const LEGEND_ROW: u32 = 22;
+const LEGEND_PER_ROW: usize = 3;
+
 impl PolarFigure<'_> {
     fn cols(&self) -> usize {
         self.slices.len().clamp(1, 2)
@@ -436,13 +439,48 @@ impl PolarFigure<'_> {
     fn rows(&self) -> usize {
         self.slices.len().max(1).div_ceil(self.cols())
     }
+    /// Legend entries: (label, colour, is a line); the same in every slice.
+    fn legend(&self) -> Vec<(String, RGBColor, bool)> {
+        let mut out = Vec::new();
+        let Some(first) = self.slices.first() else {
+            return out;
+        };
+        let mut ci = 0;
+        for (label, _) in &first.curves {
+            out.push((label.clone(), curve_colour(label, &mut ci), true));
+        }
+        if self.slices.iter().any(|s| !s.data.is_empty()) {
+            out.push(("samples".into(), BLACK, false));
+        }
+        out
+    }
+    fn legend_height(&self) -> u32 {
+        let n = self.legend().len();
+        if n == 0 {
+            0
+        } else {
+            LEGEND_ROW * n.div_ceil(LEGEND_PER_ROW) as u32 + 8
+        }
+    }
+}
+
+/// The colour of a slice curve: dark grey for the data, the palette in order
+/// for the fits (`ci` counts the fits seen).
+fn curve_colour(label: &str, ci: &mut usize) -> RGBColor {
+    if label == "data" {
+        RGBColor(80, 80, 80)
+    } else {
+        let c = palette(*ci);
+        *ci += 1;
+        c
+    }
 }
 
 impl Figure for PolarFigure<'_> {
     fn size(&self) -> (u32, u32) {
         (
             PANEL_W * self.cols() as u32,
-            PANEL_H * self.rows() as u32 + 36,
+            PANEL_H * self.rows() as u32 + 36 + self.legend_height(),
         )
     }
 
@@ -463,9 +501,33 @@ impl Figure for PolarFigure<'_> {
             )
             .map_err(e)?;
         }
+        let (body, foot) = body.split_vertically(PANEL_H * self.rows() as u32);
         let panels = body.split_evenly((self.rows(), self.cols()));
-        for (idx, (slice, area)) in self.slices.iter().zip(panels.iter()).enumerate() {
-            self.draw_panel(slice, area, text, idx == 0)?;
+        for (slice, area) in self.slices.iter().zip(panels.iter()) {
+            self.draw_panel(slice, area, text)?;
+        }
+        if text {
+            let colw = i32::try_from(foot.dim_in_pixel().0 as usize / LEGEND_PER_ROW).unwrap_or(300);
+            let row = LEGEND_ROW as i32;
+            for (i, (label, col, line)) in self.legend().into_iter().enumerate() {
+                let i = i32::try_from(i).unwrap_or(0);
+                let per = LEGEND_PER_ROW as i32;
+                let (x, y) = (16 + (i % per) * colw, 4 + row / 2 + (i / per) * row);
+                if line {
+                    foot.draw(&PathElement::new(vec![(x, y), (x + 24, y)], col.stroke_width(3)))
+                        .map_err(e)?;
+                } else {
+                    foot.draw(&Circle::new((x + 12, y), 3, col.filled())).map_err(e)?;
+                }
+                foot.draw_text(
+                    &label,
+                    &TextStyle::from((font::FAMILY, 14).into_font())
+                        .color(&BLACK)
+                        .pos(Pos::new(HPos::Left, VPos::Center)),
+                    (x + 32, y),
+                )
+                .map_err(e)?;
+            }
         }
         Ok(())
     }
@@ -477,7 +539,6 @@ impl PolarFigure<'_> {
         s: &PolarSlice,
         area: &DrawingArea<DB, Shift>,
         text: bool,
-        legend: bool,
     ) -> Result<(), String> {
         let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
         let (title, plot) = area.split_vertically(if text { 26 } else { 4 });
@@ -536,7 +597,7 @@ impl PolarFigure<'_> {
                 .map_err(e)?;
         }
         // The light (−θi) and its mirror direction (+θi).
-        let light = RGBColor(230, 160, 0);
+        let light = RGBColor(245, 200, 20);
         chart
             .draw_series(LineSeries::new(
                 vec![(0.0, 0.0), pos(-s.theta_i, 1.05)],
@@ -551,34 +612,19 @@ impl PolarFigure<'_> {
             .map_err(e)?;
         let mut ci = 0;
         for (label, pts) in &s.curves {
-            let (col, width) = if label == "data" {
-                (BLACK, 2)
-            } else {
-                let c = palette(ci);
-                ci += 1;
-                (c, 2)
-            };
+            let col = curve_colour(label, &mut ci);
             let line: Vec<(f64, f64)> = pts.iter().map(|&(th, r)| pos(th, radius(r))).collect();
-            let ann = chart
-                .draw_series(LineSeries::new(line, col.stroke_width(width)))
+            chart
+                .draw_series(LineSeries::new(line, col.stroke_width(2)))
                 .map_err(e)?;
-            if text && legend {
-                ann.label(label.clone()).legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 16, y)], col.stroke_width(3))
-                });
-            }
         }
-        let ann = chart
+        chart
             .draw_series(
                 s.data
                     .iter()
-                    .map(|&(th, r)| Circle::new(pos(th, radius(r)), 2, BLACK.mix(0.7).filled())),
+                    .map(|&(th, r)| Circle::new(pos(th, radius(r)), 2, BLACK.filled())),
             )
             .map_err(e)?;
-        if text && legend && !s.data.is_empty() {
-            ann.label("samples")
-                .legend(|(x, y)| Circle::new((x + 8, y), 3, BLACK.filled()));
-        }
         if text {
             chart
                 .draw_series(std::iter::once(Text::new(
@@ -589,22 +635,12 @@ impl PolarFigure<'_> {
                         .pos(Pos::new(HPos::Left, VPos::Bottom)),
                 )))
                 .map_err(e)?;
-            if legend {
-                chart
-                    .configure_series_labels()
-                    .position(SeriesLabelPosition::UpperRight)
-                    .background_style(WHITE.mix(0.85))
-                    .border_style(RGBColor(160, 160, 160))
-                    .label_font((font::FAMILY, 12))
-                    .draw()
-                    .map_err(e)?;
-            }
         }
         Ok(())
     }
 }
 
-/// Draws `slices` as polar plots (two per row) to `STEM.svg` and `STEM.png`.
+/// Draws `slices` as polar plots (two per row, a legend under them) to `STEM.svg` and `STEM.png`.
 ///
 /// # Errors
 /// As [`error_vs_time`].

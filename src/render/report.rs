@@ -14,6 +14,7 @@
 //! | `spheres.{png,exr}` | every sphere side by side, labelled |
 //! | `sphere_data.{png,exr}` | the data's own sphere (only for a tabulated BRDF) |
 //! | `sphere_NN_MODEL_SOLVER.{png,exr}` | each fit's sphere, NN its rank |
+//! | `colours.png` | the colours of spectral ρd, ρs under D65 (spectral data only) |
 //! | `fits.json` | the fit reports (feature `json`) |
 //!
 //! The EXR spheres hold linear radiance (lights of irradiance ≈ π, see
@@ -31,8 +32,9 @@ use crate::render::plot::{
     polar_slices, slice_angles, PolarScale,
 };
 use crate::render::sphere::{render_brdf_sphere, sphere_normal, SphereOptions};
+use crate::colour::{decode_srgb, spectrum_summary, ColourSummary, Illuminant};
 use crate::spectrum::Channels;
-use crate::{Error, Result, SampleSet};
+use crate::{Error, Material, Result, SampleSet, Spectrum};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -49,8 +51,14 @@ pub struct ReportOptions {
     pub force: bool,
     /// Also write `report.html`.
     pub html: bool,
+    /// Samples per pixel along each axis for the data's own sphere (1 by
+    /// default: a measured table without a grid is looked up by a linear scan).
+    pub data_supersample: usize,
     /// Where the data came from, shown in the report's header.
     pub source: Option<String>,
+    /// How the data's own sphere was evaluated (e.g. "trilinear interpolation
+    /// in the MERL table"), shown under the spheres.
+    pub data_note: Option<String>,
 }
 
 impl Default for ReportOptions {
@@ -61,7 +69,9 @@ impl Default for ReportOptions {
             slices: 4,
             force: false,
             html: true,
+            data_supersample: 1,
             source: None,
+            data_note: None,
         }
     }
 }
@@ -115,9 +125,21 @@ fn sphere_stem(rank: usize, r: &FitReport) -> String {
 }
 
 /// Every file [`write_compare_report_with`] writes for these inputs.
+///
+/// `colours.png` (the colours of spectral coefficients) is listed only when
+/// `spectral`.
 #[must_use]
-pub fn report_files(dir: &Path, reports: &[FitReport], tabulated: bool, opts: &ReportOptions) -> Vec<PathBuf> {
+pub fn report_files(
+    dir: &Path,
+    reports: &[FitReport],
+    tabulated: bool,
+    spectral: bool,
+    opts: &ReportOptions,
+) -> Vec<PathBuf> {
     let mut out = vec![dir.join("report.md")];
+    if spectral {
+        out.push(dir.join("colours.png"));
+    }
     if opts.html {
         out.push(dir.join("report.html"));
     }
@@ -161,7 +183,8 @@ pub fn fmt_num(x: f64) -> String {
     }
 }
 
-/// `name=value` pairs of a fit's parameters, per-channel values as `a:b:c`.
+/// `name=value` pairs of a fit's parameters, per-channel values as `a:b:c`
+/// (more than three channels as `N bands LO…HI`; `fits.json` has them all).
 #[must_use]
 pub fn fmt_params(r: &FitReport) -> String {
     r.params
@@ -169,6 +192,11 @@ pub fn fmt_params(r: &FitReport) -> String {
         .map(|(k, v)| {
             let v = match v {
                 ParamValue::Number(x) => fmt_num(*x),
+                ParamValue::Channels(c) if c.len() > 3 => {
+                    let lo = c.iter().copied().fold(f64::INFINITY, f64::min);
+                    let hi = c.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                    format!("{} bands {}…{}", c.len(), fmt_num(lo), fmt_num(hi))
+                }
                 ParamValue::Channels(c) => c.iter().map(|x| fmt_num(*x)).collect::<Vec<_>>().join(":"),
                 ParamValue::Word(w) => w.clone(),
             };
@@ -214,6 +242,18 @@ struct Rendered {
     img: Image,
 }
 
+/// `#rrggbb (x, y; Y)` of a colour, with "out of gamut" when clipped.
+fn colour_cell(c: &ColourSummary) -> String {
+    format!(
+        "{} (x {:.3}, y {:.3}, Y {:.3}){}",
+        c.hex,
+        c.xy[0],
+        c.xy[1],
+        c.xyz[1],
+        if c.in_gamut { "" } else { ", out of gamut" }
+    )
+}
+
 fn html_escape(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
 }
@@ -247,7 +287,8 @@ pub fn write_compare_report_with(
     let force = opts.force;
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     if !force {
-        if let Some(p) = report_files(dir, reports, tabulated.is_some(), opts)
+        let spectral = matches!(data.channels(), Channels::Spectral(_));
+        if let Some(p) = report_files(dir, reports, tabulated.is_some(), spectral, opts)
             .into_iter()
             .find(|p| p.exists())
         {
@@ -288,10 +329,14 @@ pub fn write_compare_report_with(
     };
     let mut spheres: Vec<Rendered> = Vec::new();
     if let Some(t) = tabulated {
+        let dopts = SphereOptions {
+            supersample: opts.data_supersample.max(1),
+            ..sopts.clone()
+        };
         spheres.push(Rendered {
             stem: "sphere_data".into(),
             label: "data".into(),
-            img: render_brdf_sphere(t, &sopts),
+            img: render_brdf_sphere(t, &dopts),
         });
         step("data sphere", &mut done);
     }
@@ -341,7 +386,12 @@ pub fn write_compare_report_with(
         exposure,
         angles: &angles,
         source: opts.source.as_deref(),
+        data_note: opts.data_note.as_deref(),
+        colours: coefficient_colours(data, &ranked),
     };
+    if !doc.colours.is_empty() {
+        write_colours_image(&doc.colours, &dir.join("colours.png"), force)?;
+    }
     let md_path = dir.join("report.md");
     crate::io::write_new_bytes(&md_path, force, doc.markdown().as_bytes())?;
     if opts.html {
@@ -359,6 +409,67 @@ struct Doc<'a> {
     exposure: f64,
     angles: &'a [f64],
     source: Option<&'a str>,
+    data_note: Option<&'a str>,
+    colours: Vec<CoefficientColours>,
+}
+
+/// The display colours (under D65) of one fit's ρd and ρs.
+struct CoefficientColours {
+    label: String,
+    rho_d: ColourSummary,
+    rho_s: Option<ColourSummary>,
+}
+
+/// The colours of the fitted coefficients, for spectral data only (RGB
+/// coefficients are shown by the spheres directly).
+fn coefficient_colours(data: &SampleSet, ranked: &[FitReport]) -> Vec<CoefficientColours> {
+    if !matches!(data.channels(), Channels::Spectral(_)) {
+        return Vec::new();
+    }
+    let d65 = |s: &Spectrum| spectrum_summary(s, Illuminant::D65);
+    ranked
+        .iter()
+        .enumerate()
+        .map(|(k, r)| {
+            let (d, s) = match &r.material {
+                Material::Lambert(m) => (m.rho_d(), None),
+                Material::Phong(m) => (m.rho_d(), Some(m.rho_s())),
+                Material::CookTorrance(m) => (m.rho_d(), Some(m.rho_s())),
+            };
+            CoefficientColours {
+                label: format!("{}. {}", k + 1, fit_label(r)),
+                rho_d: d65(d),
+                rho_s: s.map(d65),
+            }
+        })
+        .collect()
+}
+
+/// One swatch pair (ρd | ρs) per fit, labelled.
+fn write_colours_image(colours: &[CoefficientColours], path: &Path, force: bool) -> Result<()> {
+    let lin = |c: &ColourSummary| decode_srgb(c.rgb).map(|v| v as f32);
+    let panels: Vec<Image> = colours
+        .iter()
+        .map(|c| {
+            let d = lin(&c.rho_d);
+            let s = c.rho_s.as_ref().map_or([0.0; 3], lin);
+            Image::from_fn(128, 48, |x, _| if x < 64 { d } else { s })
+        })
+        .collect();
+    let refs: Vec<&Image> = panels.iter().collect();
+    let labels: Vec<String> = colours.iter().map(|c| c.label.clone()).collect();
+    let g = grid(
+        &refs,
+        Some(&labels),
+        &GridOptions {
+            columns: 4,
+            gap: 8,
+            background: [1.0; 3],
+            text: [0.0; 3],
+            label_height: 20,
+        },
+    )?;
+    g.write_png(path, force)
 }
 
 const HEADERS: [&str; 11] = [
@@ -438,7 +549,7 @@ impl Doc<'_> {
         }
         if matches!(self.data.channels(), Channels::Spectral(_)) {
             out.push(
-                "Spectral data: spheres are rendered at 610, 550 and 465 nm as r, g, b; the colours of the fitted coefficients are not shown yet."
+                "Spectral data: the spheres take r, g, b from R at 610, 550 and 465 nm; the coefficient colours above integrate the whole spectrum under D65."
                     .into(),
             );
         }
@@ -455,7 +566,11 @@ impl Doc<'_> {
                 "The data is a scattered sample table, so only the fits are rendered, by rank."
             },
             fmt_num(self.exposure)
-        )
+        ) + &self
+            .data_note
+            .filter(|_| self.tabulated)
+            .map(|n| format!(" The data sphere uses {n}."))
+            .unwrap_or_default()
     }
 
     fn angles_text(&self) -> String {
@@ -505,6 +620,24 @@ impl Doc<'_> {
             #[cfg(feature = "exr")]
             let _ = write!(s, ", [EXR]({}.exr)", r.stem);
             let _ = writeln!(s);
+        }
+        if !self.colours.is_empty() {
+            let _ = writeln!(s, "\n## Colours of the fitted coefficients\n");
+            let _ = writeln!(
+                s,
+                "Reflectance spectra ρd(λ), ρs(λ) under D65 as sRGB (white: Y = 1; clipped to the gamut where marked).\n"
+            );
+            let _ = writeln!(s, "![coefficient colours](colours.png)\n");
+            let _ = writeln!(s, "| fit | ρd | ρs |\n|---|---|---|");
+            for c in &self.colours {
+                let _ = writeln!(
+                    s,
+                    "| {} | {} | {} |",
+                    md_escape(&c.label),
+                    colour_cell(&c.rho_d),
+                    c.rho_s.as_ref().map_or("–".to_string(), colour_cell)
+                );
+            }
         }
         let notes = self.notes();
         if !notes.is_empty() {
@@ -559,6 +692,26 @@ impl Doc<'_> {
             let _ = writeln!(s, "</li>");
         }
         let _ = writeln!(s, "</ul>");
+        if !self.colours.is_empty() {
+            let _ = writeln!(s, "<h2>Colours of the fitted coefficients</h2>\n<p>Reflectance spectra ρd(λ), ρs(λ) under D65 as sRGB.</p>\n<table><tr><th>fit</th><th>ρd</th><th>ρs</th></tr>");
+            let swatch = |c: &ColourSummary| {
+                format!(
+                    "<span style=\"display:inline-block;width:3em;height:1em;background:{}\"></span> {}",
+                    c.hex,
+                    html_escape(&colour_cell(c))
+                )
+            };
+            for c in &self.colours {
+                let _ = writeln!(
+                    s,
+                    "<tr><td>{}</td><td>{}</td><td>{}</td></tr>",
+                    html_escape(&c.label),
+                    swatch(&c.rho_d),
+                    c.rho_s.as_ref().map_or("–".to_string(), swatch)
+                );
+            }
+            let _ = writeln!(s, "</table>");
+        }
         let notes = self.notes();
         if !notes.is_empty() {
             let _ = writeln!(s, "<h2>Notes</h2><ul>");

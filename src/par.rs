@@ -1,0 +1,42 @@
+//! Data-parallel helpers that fall back to plain loops without the
+//! `parallel` feature.
+
+/// `(0..n).map(f).collect()`, in parallel chunks when the `parallel`
+/// feature is on and `n` is large.
+pub fn map_collect<T, F>(n: usize, f: F) -> Vec<T>
+where
+    T: Send,
+    F: Fn(usize) -> T + Sync + Send,
+{
+    #[cfg(feature = "parallel")]
+    {
+        if n >= 1 << 15 {
+            use rayon::prelude::*;
+            return (0..n).into_par_iter().with_min_len(1 << 13).map(f).collect();
+        }
+    }
+    (0..n).map(f).collect()
+}
+
+/// Applies `f` to consecutive chunks of `0..n` (in parallel when enabled)
+/// and combines the results with `combine`; `empty` is the neutral value.
+pub fn chunked_reduce<T, F, C>(n: usize, chunk: usize, empty: impl Fn() -> T + Sync + Send, f: F, combine: C) -> T
+where
+    T: Send,
+    F: Fn(std::ops::Range<usize>) -> T + Sync + Send,
+    C: Fn(T, T) -> T + Sync + Send,
+{
+    let chunk = chunk.max(1);
+    let chunks = n.div_ceil(chunk);
+    #[cfg(feature = "parallel")]
+    {
+        if chunks > 1 {
+            use rayon::prelude::*;
+            return (0..chunks)
+                .into_par_iter()
+                .map(|i| f(i * chunk..((i + 1) * chunk).min(n)))
+                .reduce(&empty, &combine);
+        }
+    }
+    (0..chunks).fold(empty(), |acc, i| combine(acc, f(i * chunk..((i + 1) * chunk).min(n))))
+}
