@@ -167,7 +167,8 @@ mod tests {
             .collect();
         let g = gram2(&rows);
         let (x, e) = g.solve_box(&[0.0; 2], &[1.0; 2], &[None, None]);
-        assert!((x[0] - 0.3).abs() < 1e-12 && (x[1] - 0.6).abs() < 1e-12 && e < 1e-20);
+        // the Gram form's error cancels to ~1e-16 of yᵀy (≈ 3.6 here)
+        assert!((x[0] - 0.3).abs() < 1e-12 && (x[1] - 0.6).abs() < 1e-12 && e < 1e-14, "{x:?} {e}");
         // with an upper bound of 0.5 on x1 the solution sits on it
         let (x, _) = g.solve_box(&[0.0; 2], &[1.0, 0.5], &[None, None]);
         assert_eq!(x[1], 0.5);

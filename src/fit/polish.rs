@@ -46,6 +46,8 @@ struct Acc {
     jtj: DMatrix<f64>,
     jtr: DVector<f64>,
     sse: f64,
+    /// Σ (w r)² J Jᵀ, the "meat" of the sandwich covariance (when asked for).
+    meat: Option<DMatrix<f64>>,
 }
 
 fn index(nc: usize) -> (usize, usize) {
@@ -53,13 +55,14 @@ fn index(nc: usize) -> (usize, usize) {
     (2 * nc, 2 * nc + 1)
 }
 
-fn accumulate(pr: &Problem<'_>, metric: Metric, floor: f64, x: &Full, free: &Free, range: std::ops::Range<usize>) -> Acc {
+fn accumulate(pr: &Problem<'_>, metric: Metric, floor: f64, x: &Full, free: &Free, range: std::ops::Range<usize>, with_meat: bool) -> Acc {
     let nc = pr.channels();
     let p = 2 * nc + 2;
     let (iu, if0) = index(nc);
     let mut jtj = DMatrix::<f64>::zeros(p, p);
     let mut jtr = DVector::<f64>::zeros(p);
     let mut sse = 0.0;
+    let mut meat = with_meat.then(|| DMatrix::<f64>::zeros(p, p));
     // the problem's own (bucket) order, consistently for every array
     let ys = &pr.y;
     let w = &pr.wt;
@@ -93,6 +96,7 @@ fn accumulate(pr: &Problem<'_>, metric: Metric, floor: f64, x: &Full, free: &Fre
                 dres * x.rho_s[c] * dspec,
                 dres * x.rho_s[c] * df0,
             ];
+            let wr2 = (wk * res) * (wk * res);
             for a in 0..4 {
                 if jv[a] == 0.0 {
                     continue;
@@ -100,14 +104,17 @@ fn accumulate(pr: &Problem<'_>, metric: Metric, floor: f64, x: &Full, free: &Fre
                 jtr[idx[a]] += wk * jv[a] * res;
                 for b in 0..4 {
                     jtj[(idx[a], idx[b])] += wk * jv[a] * jv[b];
+                    if let Some(m) = meat.as_mut() {
+                        m[(idx[a], idx[b])] += wr2 * jv[a] * jv[b];
+                    }
                 }
             }
         }
     }
-    Acc { jtj, jtr, sse }
+    Acc { jtj, jtr, sse, meat }
 }
 
-fn accumulate_all(pr: &Problem<'_>, metric: Metric, floor: f64, x: &Full, free: &Free) -> Acc {
+fn accumulate_all(pr: &Problem<'_>, metric: Metric, floor: f64, x: &Full, free: &Free, with_meat: bool) -> Acc {
     let n = pr.samples.len();
     #[cfg(feature = "parallel")]
     {
@@ -116,25 +123,37 @@ fn accumulate_all(pr: &Problem<'_>, metric: Metric, floor: f64, x: &Full, free: 
         if n > 2 * CHUNK {
             let parts: Vec<Acc> = (0..n.div_ceil(CHUNK))
                 .into_par_iter()
-                .map(|i| accumulate(pr, metric, floor, x, free, i * CHUNK..((i + 1) * CHUNK).min(n)))
+                .map(|i| accumulate(pr, metric, floor, x, free, i * CHUNK..((i + 1) * CHUNK).min(n), with_meat))
                 .collect();
             let mut it = parts.into_iter();
             // n > 0 here, so there is at least one part
-            let mut acc = it.next().unwrap_or_else(|| accumulate(pr, metric, floor, x, free, 0..0));
+            let mut acc = it.next().unwrap_or_else(|| accumulate(pr, metric, floor, x, free, 0..0, with_meat));
             for a in it {
                 acc.jtj += a.jtj;
                 acc.jtr += a.jtr;
                 acc.sse += a.sse;
+                if let (Some(m), Some(b)) = (acc.meat.as_mut(), a.meat) {
+                    *m += b;
+                }
             }
             return acc;
         }
     }
-    accumulate(pr, metric, floor, x, free, 0..n)
+    accumulate(pr, metric, floor, x, free, 0..n, with_meat)
 }
 
-/// Runs up to `max_iter` Levenberg–Marquardt steps from `x`; returns the
-/// improved parameters, the final SSE and the number of passes over the data.
-pub(crate) fn polish(pr: &Problem<'_>, metric: Metric, floor: f64, mut x: Full, free: &Free, max_iter: usize) -> (Full, f64, u64) {
+pub(crate) struct Polished {
+    pub x: Full,
+    pub sse: f64,
+    pub passes: u64,
+    /// Standard errors of ρd_c, ρs_c, u = ln(shape) and F0 (in the layout of
+    /// [`index`]); `None` for parameters that are fixed, on a bound, or not
+    /// determined by the data.
+    pub std_err: Vec<Option<f64>>,
+}
+
+/// Runs up to `max_iter` Levenberg–Marquardt steps from `x`.
+pub(crate) fn polish(pr: &Problem<'_>, metric: Metric, floor: f64, mut x: Full, free: &Free, max_iter: usize) -> Polished {
     let nc = pr.channels();
     let p = 2 * nc + 2;
     let (iu, _) = index(nc);
@@ -179,7 +198,7 @@ pub(crate) fn polish(pr: &Problem<'_>, metric: Metric, floor: f64, mut x: Full, 
         }
     };
     let mut passes = 1u64;
-    let mut acc = accumulate_all(pr, metric, floor, &x, free);
+    let mut acc = accumulate_all(pr, metric, floor, &x, free, false);
     let mut lambda = 1e-9;
     for _ in 0..max_iter {
         if acc.sse == 0.0 {
@@ -222,7 +241,7 @@ pub(crate) fn polish(pr: &Problem<'_>, metric: Metric, floor: f64, mut x: Full, 
             if xn == x {
                 break;
             }
-            let an = accumulate_all(pr, metric, floor, &xn, free);
+            let an = accumulate_all(pr, metric, floor, &xn, free, false);
             passes += 1;
             if an.sse.is_finite() && an.sse <= acc.sse {
                 let rel = (acc.sse - an.sse) / acc.sse.max(f64::MIN_POSITIVE);
@@ -244,5 +263,43 @@ pub(crate) fn polish(pr: &Problem<'_>, metric: Metric, floor: f64, mut x: Full, 
             break;
         }
     }
-    (x, acc.sse, passes)
+    // Standard errors from the sandwich (heteroscedasticity-consistent,
+    // White 1980) covariance A⁻¹ B A⁻¹ with A = JᵀWJ and B = Σ (w r)² J Jᵀ,
+    // over the parameters that are free and strictly inside their bounds;
+    // scaled by n/(n − p). Multiplicative noise and outliers make the
+    // residuals' variance vary with R, which s²(JᵀJ)⁻¹ would ignore.
+    let inside: Vec<usize> = (0..p)
+        .filter(|&i| is_free(i) && acc.jtj[(i, i)] > 0.0)
+        .filter(|&i| {
+            let (lo, hi) = bounds(i);
+            let v = get(&x, i);
+            v > lo && v < hi
+        })
+        .collect();
+    let mut std_err = vec![None; p];
+    let n_obs: f64 = (pr.wt.iter().filter(|&&w| w > 0.0).count() * nc) as f64;
+    let dof = n_obs - inside.len() as f64;
+    if !inside.is_empty() && dof > 0.0 {
+        let final_pass = accumulate_all(pr, metric, floor, &x, free, true);
+        passes += 1;
+        if let Some(meat) = final_pass.meat {
+            let k = inside.len();
+            let sub = |m: &DMatrix<f64>| DMatrix::<f64>::from_fn(k, k, |a, b| m[(inside[a], inside[b])]);
+            if let Some(inv) = sub(&final_pass.jtj).try_inverse() {
+                let cov = &inv * sub(&meat) * &inv * (n_obs / dof);
+                for (pi, &i) in inside.iter().enumerate() {
+                    let v = cov[(pi, pi)];
+                    if v.is_finite() && v >= 0.0 {
+                        std_err[i] = Some(v.sqrt());
+                    }
+                }
+            }
+        }
+    }
+    Polished {
+        x,
+        sse: acc.sse,
+        passes,
+        std_err,
+    }
 }

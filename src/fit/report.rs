@@ -70,6 +70,11 @@ pub struct FitReport {
     pub seconds: f64,
     /// (elapsed seconds, metric RMSE) after each iteration.
     pub trace: Vec<[f64; 2]>,
+    /// Standard errors of the free parameters that are inside their bounds,
+    /// from s²(JᵀJ)⁻¹ at the solution (s² the residual variance of the
+    /// metric): the scale against which a recovered parameter is judged.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub std_errors: BTreeMap<String, ParamValue>,
     /// Remarks: undetermined parameters, bounds hit, skipped samples.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub notes: Vec<String>,

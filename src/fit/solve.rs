@@ -475,7 +475,8 @@ pub fn fit(samples: &SampleSet, model: ModelKind, config: &FitConfig) -> Result<
         f0: lin.f0.clone(),
     };
     let t_search = start.elapsed().as_secs_f64();
-    let (x, sse, passes) = polish(&obj.problem, config.metric, floor, start_point, &free, 12);
+    let polished = polish(&obj.problem, config.metric, floor, start_point, &free, 12);
+    let (x, sse, passes) = (polished.x, polished.sse, polished.passes);
     obj.evaluations.fetch_add(passes, Ordering::Relaxed);
     if std::env::var_os("BRDFKIT_PROFILE").is_some() {
         eprintln!("profile: setup {t_setup:.4} s, search {:.4} s ({} passes), polish {:.4} s ({passes} passes)", t_search - t_setup, obj.evaluations.load(Ordering::Relaxed) - passes, start.elapsed().as_secs_f64() - t_search);
@@ -576,6 +577,32 @@ pub fn fit(samples: &SampleSet, model: ModelKind, config: &FitConfig) -> Result<
             }
         }
     }
+    // Standard errors of the free parameters (layout: ρd_c, ρs_c, ln shape, F0).
+    let se = &polished.std_err;
+    let mut std_errors = BTreeMap::new();
+    let channel_se = |off: usize| -> Option<ParamValue> {
+        let v: Vec<f64> = (0..nc).map(|c| se[off + c].unwrap_or(0.0)).collect();
+        if (0..nc).all(|c| se[off + c].is_none()) {
+            None
+        } else if nc == 1 {
+            Some(ParamValue::Number(v[0]))
+        } else {
+            Some(ParamValue::Channels(v))
+        }
+    };
+    if let Some(v) = channel_se(0) {
+        std_errors.insert("rho_d".to_string(), v);
+    }
+    if let Some(v) = channel_se(nc) {
+        std_errors.insert("rho_s".to_string(), v);
+    }
+    if let Some(su) = se[2 * nc] {
+        // delta method: σ_shape = shape · σ_ln(shape)
+        std_errors.insert(shape_key.to_string(), ParamValue::Number(shape * su));
+    }
+    if let Some(sf) = se[2 * nc + 1] {
+        std_errors.insert("f0".to_string(), ParamValue::Number(sf));
+    }
     let channels = match &ch {
         Channels::Mono => None,
         Channels::Rgb => Some(ChannelsJson::Names(ch.names())),
@@ -600,6 +627,7 @@ pub fn fit(samples: &SampleSet, model: ModelKind, config: &FitConfig) -> Result<
         evaluations: obj.evaluations.load(Ordering::Relaxed),
         seconds: start.elapsed().as_secs_f64(),
         trace: trace_points,
+        std_errors,
         notes,
         undetermined,
         samples: samples.len(),
