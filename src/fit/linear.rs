@@ -5,10 +5,10 @@
 //! matrix G = AᵀWA, r = AᵀWy and yy = yᵀWy the error is
 //! yy − 2 xᵀr + xᵀGx. For the two or three unknowns here the exact solution
 //! is found by enumerating active sets: every variable free, at its lower or
-//! at its upper bound (3ⁿ cases), the free ones solved with nalgebra, the best
+//! at its upper bound (3ⁿ cases), the free ones solved by a Cholesky
+//! factorisation on the stack, the best
 //! feasible case kept. That is exact (the problem is convex) and cheap.
 
-use nalgebra::{DMatrix, DVector};
 
 /// A bounded least-squares problem of `n` ≤ 3 unknowns in Gram form.
 #[derive(Debug, Clone, Copy)]
@@ -82,9 +82,10 @@ impl<const N: usize> Gram<N> {
                 }
             }
             if !free.is_empty() {
+                // the free block of G x = r, solved on the stack (k ≤ 3)
                 let k = free.len();
-                let mut a = DMatrix::<f64>::zeros(k, k);
-                let mut b = DVector::<f64>::zeros(k);
+                let mut a = [[0.0; 3]; 3];
+                let mut b = [0.0; 3];
                 for (p, &i) in free.iter().enumerate() {
                     let mut rhs = self.r[i];
                     for j in 0..N {
@@ -94,23 +95,14 @@ impl<const N: usize> Gram<N> {
                     }
                     b[p] = rhs;
                     for (q, &j) in free.iter().enumerate() {
-                        a[(p, q)] = self.g[i][j];
+                        a[p][q] = self.g[i][j];
                     }
                 }
                 // A singular sub-problem (an unused basis) has no unique interior
                 // solution; the bound cases cover it.
-                let scale = (0..k).map(|p| a[(p, p)].abs()).fold(0.0, f64::max);
-                if scale <= 0.0 {
-                    continue;
-                }
-                let Some(sol) = a.clone().cholesky().map(|ch| ch.solve(&b)) else {
+                let Some(sol) = solve_spd(&a, &b, k) else {
                     continue;
                 };
-                // reject numerically singular systems
-                let resid = &a * &sol - &b;
-                if !sol.iter().all(|v| v.is_finite()) || resid.norm() > 1e-8 * (b.norm() + scale) {
-                    continue;
-                }
                 for (p, &i) in free.iter().enumerate() {
                     let v = sol[p];
                     if v < lo[i] - 1e-12 || v > hi[i] + 1e-12 {
@@ -136,6 +128,50 @@ impl<const N: usize> Gram<N> {
             (x, self.sse(&x))
         })
     }
+}
+
+/// Solves the symmetric positive definite k × k system `a x = b` (k ≤ 3) by
+/// Cholesky factorisation; `None` when it is not numerically positive
+/// definite (a pivot below 10⁻¹⁴ of the largest diagonal entry).
+fn solve_spd(a: &[[f64; 3]; 3], b: &[f64; 3], k: usize) -> Option<[f64; 3]> {
+    let scale = (0..k).map(|i| a[i][i].abs()).fold(0.0, f64::max);
+    if !(scale > 0.0 && scale.is_finite()) {
+        return None;
+    }
+    let mut l = [[0.0; 3]; 3];
+    for i in 0..k {
+        for j in 0..=i {
+            let mut s = a[i][j];
+            for p in 0..j {
+                s -= l[i][p] * l[j][p];
+            }
+            if i == j {
+                if s <= 1e-14 * scale {
+                    return None;
+                }
+                l[i][i] = s.sqrt();
+            } else {
+                l[i][j] = s / l[j][j];
+            }
+        }
+    }
+    let mut y = [0.0; 3];
+    for i in 0..k {
+        let mut s = b[i];
+        for p in 0..i {
+            s -= l[i][p] * y[p];
+        }
+        y[i] = s / l[i][i];
+    }
+    let mut x = [0.0; 3];
+    for i in (0..k).rev() {
+        let mut s = y[i];
+        for p in i + 1..k {
+            s -= l[p][i] * x[p];
+        }
+        x[i] = s / l[i][i];
+    }
+    x.iter().all(|v| v.is_finite()).then_some(x)
 }
 
 #[cfg(test)]
