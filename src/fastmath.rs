@@ -1,4 +1,4 @@
-//! A branch-free `exp` that the compiler can vectorise.
+//! Branch-free `exp` and `ln` that the compiler can vectorise.
 //!
 //! The fitter's inner loop raises a million lobe cosines to a power,
 //! c^f = exp(f ln c), for every trial exponent; `f64::exp` is a library call
@@ -55,6 +55,57 @@ pub fn exp(x: f64) -> f64 {
     }
 }
 
+/// ln x for x > 0, vectorisable: x = m·2^e with m ∈ [√½, √2), then
+/// ln m = 2 atanh(s), s = (m − 1)/(m + 1), |s| ≤ 0.1716, by its series to
+/// s²³ (truncation error < 10⁻¹⁸). Accurate to ~2·10⁻¹⁶ (absolute near
+/// x = 1, relative elsewhere) for normal x; x ≤ 0 gives −∞ and subnormal x
+/// is treated as the smallest normal (callers here raise it to a power ≥ 1,
+/// where both give 0).
+#[inline(always)]
+#[must_use]
+pub fn ln(x: f64) -> f64 {
+    let xc = x.max(f64::MIN_POSITIVE);
+    let bits = xc.to_bits();
+    let e = ((bits >> 52) & 0x7ff) as i64 - 1023;
+    let m = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000);
+    let big = m > std::f64::consts::SQRT_2;
+    let m = if big { 0.5 * m } else { m };
+    let e = (if big { e + 1 } else { e }) as f64;
+    let s = (m - 1.0) / (m + 1.0);
+    let s2 = s * s;
+    let mut p = 1.0 / 23.0;
+    p = p * s2 + 1.0 / 21.0;
+    p = p * s2 + 1.0 / 19.0;
+    p = p * s2 + 1.0 / 17.0;
+    p = p * s2 + 1.0 / 15.0;
+    p = p * s2 + 1.0 / 13.0;
+    p = p * s2 + 1.0 / 11.0;
+    p = p * s2 + 1.0 / 9.0;
+    p = p * s2 + 1.0 / 7.0;
+    p = p * s2 + 1.0 / 5.0;
+    p = p * s2 + 1.0 / 3.0;
+    p = p * s2 + 1.0;
+    let y = e * LN2_HI + (e * LN2_LO + 2.0 * s * p);
+    if x > 0.0 {
+        y
+    } else {
+        f64::NEG_INFINITY
+    }
+}
+
+/// c^f = exp(f ln c) for c ∈ [0, 1] and f ≥ 0 with the vectorisable
+/// [`exp`] and [`ln`]; exactly 0 for c ≤ 0.
+#[inline(always)]
+#[must_use]
+pub fn pow01(c: f64, f: f64) -> f64 {
+    let v = exp(f * ln(c));
+    if c > 0.0 {
+        v
+    } else {
+        0.0
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -74,6 +125,24 @@ mod tests {
         }
         assert!(worst < 2e-16 * 2.0, "worst relative error {worst:e}");
         assert_eq!(exp(0.0), 1.0);
+    }
+
+    #[test]
+    fn ln_matches_std() {
+        let mut worst = 0.0f64;
+        for i in 1..200_000 {
+            let x = i as f64 / 200_000.0; // (0, 1)
+            for v in [x, x * 1e-200, x * 1e200, 1.0 + x] {
+                let (a, b) = (ln(v), v.ln());
+                worst = worst.max((a - b).abs() / b.abs().max(1.0));
+            }
+        }
+        assert!(worst < 4e-16, "worst error {worst:e}");
+        assert_eq!(ln(1.0), 0.0);
+        assert_eq!(ln(0.0), f64::NEG_INFINITY);
+        assert_eq!(pow01(0.0, 3.0), 0.0);
+        assert!((pow01(0.5, 10.0) - 0.5f64.powi(10)).abs() < 1e-18);
+        assert_eq!(pow01(0.99, 1e6), 0.0);
     }
 
     #[test]

@@ -63,3 +63,8 @@ pub use error::{Error, Result};
 pub use measured::samples::SampleSet;
 pub use models::Material;
 pub use spectrum::{Channels, Spectrum};
+
+/// The README's examples, compiled and run as doctests.
+#[cfg(all(doctest, feature = "fit"))]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

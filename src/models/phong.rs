@@ -32,7 +32,8 @@
 //!
 //! Numerics: cos α^f is evaluated as exp(f ln cos α), which underflows to an
 //! exact 0 for sharp lobes far from the peak (f = 10⁶), never NaN; cos α is
-//! clamped to ≤ 1 against rounding.
+//! clamped to ≤ 1 against rounding. `eval_batch` uses the vectorisable
+//! [`crate::fastmath`] exp and ln (within 4·10⁻¹⁶ of the library functions).
 
 use crate::brdf::{Brdf, DirectionPairsRef};
 use crate::geometry::INV_PI;
@@ -248,7 +249,7 @@ impl Brdf for Phong {
         for k in 0..n {
             let above = iz[k] > 0.0 && vz[k] > 0.0;
             let c = lobe_cosine(lobe, ix[k], iy[k], iz[k], vx[k], vy[k], vz[k]);
-            let v = kd + ks * pow_lobe(c, f);
+            let v = kd + ks * crate::fastmath::pow01(c, f);
             out[k] = if above { v } else { 0.0 };
         }
     }
