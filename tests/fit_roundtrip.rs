@@ -339,3 +339,15 @@ fn metrics_and_solvers_agree_on_noiseless_data() {
         }
     }
 }
+
+#[test]
+fn phong_lobe_is_chosen_when_not_fixed() {
+    for (lobe, f) in [("halfway", 3.0), ("mirror", 800.0), ("halfway", 4200.0)] {
+        let truth = Material::from_args("phong", &format!("rho_d=0.2,rho_s=0.3,f={f},lobe={lobe}")).unwrap();
+        let s = table(&truth, 30_000, 31, synth::Noise::default(), None);
+        let r = fit(&s, ModelKind::Phong, &FitConfig::default()).unwrap();
+        assert_eq!(r.params["lobe"], ParamValue::Word(lobe.into()), "{:?}", r.notes);
+        assert!(r.notes[0].contains("chosen"), "{:?}", r.notes);
+        assert!((num(&r, "f") - f).abs() / f < 1e-6, "{lobe} {f}: {}", num(&r, "f"));
+    }
+}

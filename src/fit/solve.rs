@@ -292,7 +292,16 @@ fn converged(status: &TerminationStatus) -> bool {
     )
 }
 
+/// Largest subsample used to choose the Phong lobe.
+const LOBE_CHOICE_SAMPLES: usize = 100_000;
+
 /// Fits `model` to `samples`.
+///
+/// Options that `config.fixed` leaves open are chosen by the fit: for Phong
+/// without `lobe=…`, both lobes are fitted to (a stride subsample of at most
+/// 10⁵ rows of) the table and the one with the lower error is used, with a
+/// note saying so. Other options take their defaults (Beckmann, V-cavity,
+/// Schlick, energy normalisation).
 ///
 /// # Errors
 /// An empty table, an unknown or malformed fixed parameter, or a parameter
@@ -302,8 +311,54 @@ pub fn fit(samples: &SampleSet, model: ModelKind, config: &FitConfig) -> Result<
     if samples.is_empty() {
         return Err(Error::Data("the sample table is empty".into()));
     }
+    config.fixed.check_known(model.name(), model.parameter_names())?;
+    if model == ModelKind::Phong && config.fixed.get("lobe").is_none() {
+        let stride = samples.len().div_ceil(LOBE_CHOICE_SAMPLES);
+        let sub = if stride > 1 {
+            samples.filter(|k| k % stride == 0)
+        } else {
+            samples.clone()
+        };
+        let mut trial = Vec::new();
+        for lobe in [Lobe::Mirror, Lobe::Halfway] {
+            let mut c = config.clone();
+            c.fixed.set("lobe", crate::models::Value::Word(lobe.name().into()));
+            let r = fit_with_options(&sub, model, &c, start)?;
+            trial.push((lobe, r));
+        }
+        let (best, other) = if trial[1].1.error.metric_rmse < trial[0].1.error.metric_rmse {
+            (1, 0)
+        } else {
+            (0, 1)
+        };
+        let lobe = trial[best].0;
+        let note = format!(
+            "lobe={} chosen: metric RMSE {:.4e} against {:.4e} for lobe={} on {} rows",
+            lobe.name(),
+            trial[best].1.error.metric_rmse,
+            trial[other].1.error.metric_rmse,
+            trial[other].0.name(),
+            sub.len()
+        );
+        let mut c = config.clone();
+        c.fixed.set("lobe", crate::models::Value::Word(lobe.name().into()));
+        let (mut report, pre) = if stride > 1 {
+            let evaluations: u64 = trial.iter().map(|t| t.1.evaluations).sum();
+            (fit_with_options(samples, model, &c, start)?, evaluations)
+        } else {
+            (trial.swap_remove(best).1, trial[0].1.evaluations)
+        };
+        report.evaluations += pre;
+        report.notes.insert(0, note);
+        report.seconds = start.elapsed().as_secs_f64();
+        return Ok(report);
+    }
+    fit_with_options(samples, model, config, start)
+}
+
+/// [`fit`] with every option either fixed or at its default.
+fn fit_with_options(samples: &SampleSet, model: ModelKind, config: &FitConfig, start: Instant) -> Result<FitReport> {
     let fx = &config.fixed;
-    fx.check_known(model.name(), model.parameter_names())?;
     let ch = samples.channels().clone();
     let nc = ch.len();
     let mut notes = Vec::new();
