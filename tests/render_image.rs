@@ -81,7 +81,10 @@ fn existing_files_are_kept_unless_forced() {
 fn empty_images_are_refused() {
     let dir = tempfile::tempdir().unwrap();
     let img = Image::new(0, 3, [0.0; 3]);
-    assert!(matches!(img.write_png(&dir.path().join("e.png"), false), Err(Error::Data(_))));
+    assert!(matches!(
+        img.write_png(&dir.path().join("e.png"), false),
+        Err(Error::Data(_))
+    ));
     assert!(Image::from_pixels(2, 2, vec![[0.0; 3]; 3]).is_err());
 }
 
@@ -98,7 +101,13 @@ fn exr_reads_back_with_matching_values() {
         .no_deep_data()
         .largest_resolution_level()
         .rgb_channels(
-            |size, _| (size.width(), size.height(), vec![[0f32; 3]; size.width() * size.height()]),
+            |size, _| {
+                (
+                    size.width(),
+                    size.height(),
+                    vec![[0f32; 3]; size.width() * size.height()],
+                )
+            },
             |(w, _, px): &mut (usize, usize, Vec<[f32; 3]>), pos, (r, g, b): (f32, f32, f32)| {
                 px[pos.y() * *w + pos.x()] = [r, g, b];
             },
@@ -115,7 +124,10 @@ fn exr_reads_back_with_matching_values() {
     // Not overwritten without force.
     assert!(matches!(img.write_exr(&p, false), Err(Error::Exists(_))));
     img.scaled(2.0).write_exr(&p, true).unwrap();
-    assert_eq!(Image::read_exr(&p).unwrap().get(1, 0).unwrap()[0], 2.0 / 13.0);
+    assert_eq!(
+        Image::read_exr(&p).unwrap().get(1, 0).unwrap()[0],
+        2.0 / 13.0
+    );
 }
 
 #[test]

@@ -66,13 +66,27 @@ fn reports() -> Vec<FitReport> {
     vec![
         report("lambert", "rho_d=0.3", "brent", 0.2, 0.001),
         report("phong", "rho_d=0.3,rho_s=0.5,f=50", "brent", 0.01, 0.05),
-        report("phong", "rho_d=0.3,rho_s=0.5,f=48", "nelder-mead", 0.011, 0.2),
-        report("cook-torrance", "rho_d=0.3,rho_s=0.5,m=0.2,f0=0.04", "brent", 0.05, 1.5),
+        report(
+            "phong",
+            "rho_d=0.3,rho_s=0.5,f=48",
+            "nelder-mead",
+            0.011,
+            0.2,
+        ),
+        report(
+            "cook-torrance",
+            "rho_d=0.3,rho_s=0.5,m=0.2,f0=0.04",
+            "brent",
+            0.05,
+            1.5,
+        ),
     ]
 }
 
 fn png_size(p: &Path) -> (u32, u32) {
-    let r = png::Decoder::new(std::fs::File::open(p).unwrap()).read_info().unwrap();
+    let r = png::Decoder::new(std::fs::File::open(p).unwrap())
+        .read_info()
+        .unwrap();
     (r.info().width, r.info().height)
 }
 
@@ -84,10 +98,17 @@ fn error_plots_are_svg_and_png_with_a_legend() {
     assert_eq!(files.len(), 2);
     let svg = std::fs::read_to_string(dir.path().join("ev.svg")).unwrap();
     assert!(svg.starts_with("<svg") || svg.contains("<svg"));
-    assert!(svg.contains("<polyline") || svg.contains("<path"), "lines drawn");
+    assert!(
+        svg.contains("<polyline") || svg.contains("<path"),
+        "lines drawn"
+    );
     if brdfkit::render::font::ensure_font() {
         for r in &rs {
-            assert!(svg.contains(&format!("{} / {}", r.model.name(), r.solver)), "legend has {}", r.solver);
+            assert!(
+                svg.contains(&format!("{} / {}", r.model.name(), r.solver)),
+                "legend has {}",
+                r.solver
+            );
         }
         assert!(svg.contains("run time (s)"));
     }
@@ -154,8 +175,14 @@ fn slices_pick_samples_in_the_incidence_plane() {
         assert!(th.abs() <= FRAC_PI_2_PLUS);
         // The data are the model: the same value as the curve at that angle.
         let (tv, pv) = if th >= 0.0 { (th, PI) } else { (-th, 0.0) };
-        let want = (0..3).map(|c| m.eval(Channels::Rgb.wavelength(c), 0.0, 30f64.to_radians(), pv, tv)).sum::<f64>() / 3.0;
-        assert!((r - want).abs() < 1e-9 * (1.0 + want), "{th}: {r} vs {want}");
+        let want = (0..3)
+            .map(|c| m.eval(Channels::Rgb.wavelength(c), 0.0, 30f64.to_radians(), pv, tv))
+            .sum::<f64>()
+            / 3.0;
+        assert!(
+            (r - want).abs() < 1e-9 * (1.0 + want),
+            "{th}: {r} vs {want}"
+        );
     }
     // The peak of the forward side is the mirror direction θs = +30°.
     let (best, _) = s
@@ -193,11 +220,27 @@ fn polar_plots_are_written() {
         polar_slices(&slices, scale, &dir.path().join(stem), false).unwrap();
         let (w, h) = png_size(&dir.path().join(format!("{stem}.png")));
         assert_eq!(w, 960, "two panels per row");
-        assert!((300 + 36..300 + 36 + 60).contains(&h), "one row of panels and a legend: {h}");
-        assert!(std::fs::read_to_string(dir.path().join(format!("{stem}.svg"))).unwrap().contains("<svg"));
+        assert!(
+            (300 + 36..300 + 36 + 60).contains(&h),
+            "one row of panels and a legend: {h}"
+        );
+        assert!(
+            std::fs::read_to_string(dir.path().join(format!("{stem}.svg")))
+                .unwrap()
+                .contains("<svg")
+        );
     }
     // An empty table gives empty slices, still drawable.
-    let empty = SampleSet::new(vec![], vec![], vec![], vec![], Channels::Mono, vec![vec![]], None).unwrap();
+    let empty = SampleSet::new(
+        vec![],
+        vec![],
+        vec![],
+        vec![],
+        Channels::Mono,
+        vec![vec![]],
+        None,
+    )
+    .unwrap();
     let slices = incidence_plane_slices(&empty, None, &fits, &[0.5]);
     assert!(slices[0].data.is_empty());
     polar_slices(&slices, PolarScale::Log, &dir.path().join("empty"), false).unwrap();

@@ -28,7 +28,10 @@ fn base(kind: brdfkit::models::ModelKind) -> FitReport {
 fn report(model: &str, params: &str, solver: &str, err: f64) -> FitReport {
     let material = Material::from_args(model, params).unwrap();
     let mut p = BTreeMap::new();
-    p.insert("rho_d".to_string(), ParamValue::Channels(vec![0.1, 0.2, 0.3]));
+    p.insert(
+        "rho_d".to_string(),
+        ParamValue::Channels(vec![0.1, 0.2, 0.3]),
+    );
     p.insert("f".to_string(), ParamValue::Number(50.0));
     p.insert("lobe".to_string(), ParamValue::Word("mirror".into()));
     let kind = material.kind();
@@ -89,7 +92,12 @@ fn report_has_table_plots_slices_and_spheres() {
     let reports = vec![
         report("lambert", "rho_d=0.3", "brent", 0.3),
         report("phong", "rho_d=0.2:0.3:0.4,rho_s=0.5,f=40", "brent", 1e-9),
-        report("cook-torrance", "rho_d=0.3,rho_s=0.5,m=0.2,f0=0.04", "nelder-mead", 0.02),
+        report(
+            "cook-torrance",
+            "rho_d=0.3,rho_s=0.5,m=0.2,f0=0.04",
+            "nelder-mead",
+            0.02,
+        ),
     ];
     assert_eq!(rank_order(&reports), vec![1, 2, 0]);
     let mut calls = Vec::new();
@@ -105,12 +113,27 @@ fn report_has_table_plots_slices_and_spheres() {
     assert_eq!(md, out.join("report.md"));
     let text = std::fs::read_to_string(&md).unwrap();
     // The table, best first.
-    assert!(text.contains("| rank | model | solver | parameters | metric RMSE | RMSE (1/sr) | relative RMSE |"));
-    let row = |m: &str| text.lines().position(|l| l.starts_with('|') && l.contains(&format!(" {m} |"))).unwrap();
+    assert!(text.contains(
+        "| rank | model | solver | parameters | metric RMSE | RMSE (1/sr) | relative RMSE |"
+    ));
+    let row = |m: &str| {
+        text.lines()
+            .position(|l| l.starts_with('|') && l.contains(&format!(" {m} |")))
+            .unwrap()
+    };
     assert!(row("phong") < row("cook-torrance") && row("cook-torrance") < row("lambert"));
-    assert!(text.contains("| 1 | phong | brent | f=50, lobe=mirror, rho_d=0.1:0.2:0.3 | 1.000e-9 |"), "{text}");
+    assert!(
+        text.contains("| 1 | phong | brent | f=50, lobe=mirror, rho_d=0.1:0.2:0.3 | 1.000e-9 |"),
+        "{text}"
+    );
     assert!(text.contains("| no |") && text.contains("| yes |"));
-    for pic in ["error_vs_time.png", "final_error_vs_time.png", "polar_slices.png", "polar_slices_log.png", "spheres.png"] {
+    for pic in [
+        "error_vs_time.png",
+        "final_error_vs_time.png",
+        "polar_slices.png",
+        "polar_slices_log.png",
+        "spheres.png",
+    ] {
         assert!(text.contains(&format!("({pic})")), "{pic} linked");
     }
     assert!(text.contains("a note"));
@@ -122,28 +145,35 @@ fn report_has_table_plots_slices_and_spheres() {
         assert!(f.exists(), "{} missing", f.display());
     }
     for f in files.iter().filter(|f| f.extension().unwrap() == "png") {
-        let r = png::Decoder::new(std::fs::File::open(f).unwrap()).read_info().unwrap();
+        let r = png::Decoder::new(std::fs::File::open(f).unwrap())
+            .read_info()
+            .unwrap();
         assert!(r.info().width > 0);
     }
     #[cfg(feature = "exr")]
     {
         let data_sphere = Image::read_exr(&out.join("sphere_data.exr")).unwrap();
-        let best = Image::read_exr(&out.join("sphere_01_phong_brent.exr")).unwrap();
+        let best = Image::read_exr(&out.join("sphere_phong_brent.exr")).unwrap();
         assert_eq!((data_sphere.width(), data_sphere.height()), (48, 48));
         assert!(data_sphere.all_finite());
         // The best fit is the truth: its sphere equals the data's.
         assert_eq!(data_sphere, best);
-        let lambert = Image::read_exr(&out.join("sphere_03_lambert_brent.exr")).unwrap();
+        let lambert = Image::read_exr(&out.join("sphere_lambert_brent.exr")).unwrap();
         assert_ne!(lambert, best);
         let all = Image::read_exr(&out.join("spheres.exr")).unwrap();
         assert!(all.width() > 4 * 48);
     }
-    assert_eq!(calls.last().unwrap().0, calls.last().unwrap().1, "progress reaches the total");
+    assert_eq!(
+        calls.last().unwrap().0,
+        calls.last().unwrap().1,
+        "progress reaches the total"
+    );
     assert!(calls.len() >= 4 + 4);
     // The fit reports as JSON.
     #[cfg(feature = "json")]
     {
-        let j: Vec<FitReport> = serde_json::from_str(&std::fs::read_to_string(out.join("fits.json")).unwrap()).unwrap();
+        let j: Vec<FitReport> =
+            serde_json::from_str(&std::fs::read_to_string(out.join("fits.json")).unwrap()).unwrap();
         assert_eq!(j[0].model.name(), "phong");
     }
 
@@ -153,10 +183,27 @@ fn report_has_table_plots_slices_and_spheres() {
     let e = write_compare_report(&out, &samples, None, &reports, false).unwrap_err();
     assert!(matches!(e, Error::Exists(_)), "{e}");
     assert_eq!(std::fs::read(&md).unwrap(), before);
-    assert_eq!(std::fs::read(out.join("polar_slices.svg")).unwrap(), b"mine");
+    assert_eq!(
+        std::fs::read(out.join("polar_slices.svg")).unwrap(),
+        b"mine"
+    );
     // With force: rewritten.
-    write_compare_report_with(&out, &samples, None, &reports, &ReportOptions { force: true, ..small() }, &mut |_, _, _| {}).unwrap();
-    assert_ne!(std::fs::read(out.join("polar_slices.svg")).unwrap(), b"mine");
+    write_compare_report_with(
+        &out,
+        &samples,
+        None,
+        &reports,
+        &ReportOptions {
+            force: true,
+            ..small()
+        },
+        &mut |_, _, _| {},
+    )
+    .unwrap();
+    assert_ne!(
+        std::fs::read(out.join("polar_slices.svg")).unwrap(),
+        b"mine"
+    );
 }
 
 #[test]
@@ -187,8 +234,22 @@ fn report_of_real_fits() {
     let dir = tempfile::tempdir().unwrap();
     let truth = Material::from_args("phong", "rho_d=0.3,rho_s=0.4,f=30").unwrap();
     let samples = data(&truth);
-    let reports = compare(&samples, &ModelKind::ALL, &SolverKind::ALL, &FitConfig::default()).unwrap();
-    let md = write_compare_report_with(dir.path(), &samples, None, &reports, &small(), &mut |_, _, _| {}).unwrap();
+    let reports = compare(
+        &samples,
+        &ModelKind::ALL,
+        &SolverKind::ALL,
+        &FitConfig::default(),
+    )
+    .unwrap();
+    let md = write_compare_report_with(
+        dir.path(),
+        &samples,
+        None,
+        &reports,
+        &small(),
+        &mut |_, _, _| {},
+    )
+    .unwrap();
     let text = std::fs::read_to_string(md).unwrap();
     assert!(text.contains("| 1 | phong |"), "{text}");
     assert!(text.contains("scattered sample table"));

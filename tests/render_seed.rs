@@ -5,7 +5,9 @@ use brdfkit::models::Lobe;
 use brdfkit::render::seed::{
     render_seed_figure, seed_figure_paths, seed_figure_set, seed_figures_sized, seed_intensity,
 };
-use brdfkit::render::{render_seed_sphere, sphere_normal, Image, SeedLight, SeedMaterial, SeedScene};
+use brdfkit::render::{
+    render_seed_sphere, sphere_normal, Image, SeedLight, SeedMaterial, SeedScene,
+};
 use brdfkit::Error;
 use glam::DVec3;
 
@@ -101,8 +103,16 @@ fn diffuse_term_is_lambert_per_channel() {
 fn larger_rho_d_gives_a_brighter_sphere() {
     let l = SeedLight::white(DVec3::new(-1.0, 1.0, 1.0), 1.0);
     let sum = |d: f64| {
-        let img = render_seed_sphere(&SeedMaterial::grey(0.0, d, 0.0, 1.0), &scene(vec![l], 0.0), 32).unwrap();
-        sphere_pixels(&img).iter().map(|p| f64::from(p[0])).sum::<f64>()
+        let img = render_seed_sphere(
+            &SeedMaterial::grey(0.0, d, 0.0, 1.0),
+            &scene(vec![l], 0.0),
+            32,
+        )
+        .unwrap();
+        sphere_pixels(&img)
+            .iter()
+            .map(|p| f64::from(p[0]))
+            .sum::<f64>()
     };
     assert!(sum(0.8) > 3.9 * sum(0.2));
 }
@@ -150,7 +160,8 @@ fn halfway_lobe_is_wider_than_mirror_at_the_same_f() {
 fn no_specular_from_a_light_behind_the_surface() {
     // A light from behind (−z): no pixel the viewer sees is lit by it.
     let m = SeedMaterial::grey(0.0, 1.0, 1.0, 1.0);
-    let img = render_seed_sphere(&m, &scene(vec![SeedLight::white(-DVec3::Z, 1.0)], 0.0), 32).unwrap();
+    let img =
+        render_seed_sphere(&m, &scene(vec![SeedLight::white(-DVec3::Z, 1.0)], 0.0), 32).unwrap();
     assert!(img.pixels().iter().all(|p| *p == [0.0; 3]));
 }
 
@@ -239,7 +250,10 @@ fn figure_rows_show_what_the_lecture_says() {
         .spheres
         .iter()
         .all(|(m, _)| m.rho_a[0] > 0.0 && m.rho_d.iter().any(|d| *d > 0.0) && m.rho_s[0] > 0.0));
-    assert!(full.spheres.iter().any(|(m, _)| m.rho_d[0] != m.rho_d[2]), "coloured");
+    assert!(
+        full.spheres.iter().any(|(m, _)| m.rho_d[0] != m.rho_d[2]),
+        "coloured"
+    );
 }
 
 #[test]
@@ -247,7 +261,10 @@ fn seed_figures_write_png_and_exr_and_keep_existing_files() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("figs");
     let written = seed_figures_sized(&out, 24, false).unwrap();
-    let pngs: Vec<_> = written.iter().filter(|p| p.extension().unwrap() == "png").collect();
+    let pngs: Vec<_> = written
+        .iter()
+        .filter(|p| p.extension().unwrap() == "png")
+        .collect();
     assert!(pngs.len() >= 5);
     assert_eq!(written, seed_figure_paths(&out));
     for p in &pngs {
@@ -257,15 +274,27 @@ fn seed_figures_write_png_and_exr_and_keep_existing_files() {
     }
     #[cfg(feature = "exr")]
     {
-        let exrs: Vec<_> = written.iter().filter(|p| p.extension().unwrap() == "exr").collect();
+        let exrs: Vec<_> = written
+            .iter()
+            .filter(|p| p.extension().unwrap() == "exr")
+            .collect();
         assert_eq!(exrs.len(), pngs.len());
         let img = Image::read_exr(exrs[0]).unwrap();
-        assert!(img.all_finite() && img.pixels().iter().all(|p| p.iter().all(|c| (0.0..=1.0).contains(c))));
+        assert!(
+            img.all_finite()
+                && img
+                    .pixels()
+                    .iter()
+                    .all(|p| p.iter().all(|c| (0.0..=1.0).contains(c)))
+        );
     }
     // Again without force: refused before anything is written.
     let before = std::fs::read(&written[0]).unwrap();
     std::fs::write(&written[1], b"keep").unwrap();
-    assert!(matches!(seed_figures_sized(&out, 16, false), Err(Error::Exists(_))));
+    assert!(matches!(
+        seed_figures_sized(&out, 16, false),
+        Err(Error::Exists(_))
+    ));
     assert_eq!(std::fs::read(&written[0]).unwrap(), before);
     assert_eq!(std::fs::read(&written[1]).unwrap(), b"keep");
     seed_figures_sized(&out, 16, true).unwrap();

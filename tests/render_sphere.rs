@@ -34,8 +34,15 @@ fn brightest(img: &Image) -> (usize, usize, DVec3) {
 
 #[test]
 fn dimensions_finite_pixels_and_black_background() {
-    let m = Material::from_args("cook-torrance", "rho_d=0.2:0.3:0.4,rho_s=0.5,m=0.2,f0=0.04").unwrap();
-    let img = render_brdf_sphere(m.as_brdf(), &SphereOptions { size: 64, ..Default::default() });
+    let m =
+        Material::from_args("cook-torrance", "rho_d=0.2:0.3:0.4,rho_s=0.5,m=0.2,f0=0.04").unwrap();
+    let img = render_brdf_sphere(
+        m.as_brdf(),
+        &SphereOptions {
+            size: 64,
+            ..Default::default()
+        },
+    );
     assert_eq!((img.width(), img.height()), (64, 64));
     assert!(img.all_finite());
     let mut on = 0;
@@ -52,7 +59,10 @@ fn dimensions_finite_pixels_and_black_background() {
     }
     // π r² of the frame's (2·1.04)² area.
     let expected = PI / (2.0 * FRAME_HALF_EXTENT).powi(2) * 64.0 * 64.0;
-    assert!((f64::from(on) - expected).abs() < 0.02 * expected, "{on} vs {expected}");
+    assert!(
+        (f64::from(on) - expected).abs() < 0.02 * expected,
+        "{on} vs {expected}"
+    );
     // Default size is 256².
     assert_eq!(SphereOptions::default().size, 256);
     assert_eq!(SphereOptions::default().lights, default_lights());
@@ -91,7 +101,10 @@ fn highlight_sits_where_the_mirror_configuration_puts_it() {
             let h = (l.normalize() + v).normalize();
             let angle = n.dot(h).clamp(-1.0, 1.0).acos();
             // Within about one pixel of the mirror configuration.
-            assert!(angle < 0.04, "{model} {params} L={l}: brightest ({x},{y}) n={n} vs {h}: {angle}");
+            assert!(
+                angle < 0.04,
+                "{model} {params} L={l}: brightest ({x},{y}) n={n} vs {h}: {angle}"
+            );
         }
     }
 }
@@ -109,7 +122,10 @@ fn lambert_pixels_match_the_formula() {
             let expected = sphere_normal(48, x, y).map_or(0.0, |n| n.dot(l.normalize()).max(0.0));
             for c in 0..3 {
                 let want = e * rho[c] / PI * expected;
-                assert!((f64::from(p[c]) - want).abs() < 1e-6 * (1.0 + want), "({x},{y}) c{c}");
+                assert!(
+                    (f64::from(p[c]) - want).abs() < 1e-6 * (1.0 + want),
+                    "({x},{y}) c{c}"
+                );
             }
         }
     }
@@ -117,17 +133,40 @@ fn lambert_pixels_match_the_formula() {
 
 #[test]
 fn larger_rho_d_gives_a_brighter_diffuse_sphere() {
-    let opts = SphereOptions { size: 48, ..Default::default() };
-    let dim = render_brdf_sphere(Material::from_args("lambert", "rho_d=0.2").unwrap().as_brdf(), &opts);
-    let bright = render_brdf_sphere(Material::from_args("lambert", "rho_d=0.8").unwrap().as_brdf(), &opts);
+    let opts = SphereOptions {
+        size: 48,
+        ..Default::default()
+    };
+    let dim = render_brdf_sphere(
+        Material::from_args("lambert", "rho_d=0.2")
+            .unwrap()
+            .as_brdf(),
+        &opts,
+    );
+    let bright = render_brdf_sphere(
+        Material::from_args("lambert", "rho_d=0.8")
+            .unwrap()
+            .as_brdf(),
+        &opts,
+    );
     let sum = |i: &Image| i.pixels().iter().map(|p| f64::from(p[1])).sum::<f64>();
     assert!((sum(&bright) / sum(&dim) - 4.0).abs() < 1e-4);
     for (a, b) in dim.pixels().iter().zip(bright.pixels()) {
         assert!(b[1] >= a[1]);
     }
     // Also through the Phong model's diffuse part.
-    let p1 = render_brdf_sphere(Material::from_args("phong", "rho_d=0.1,rho_s=0.2,f=30").unwrap().as_brdf(), &opts);
-    let p2 = render_brdf_sphere(Material::from_args("phong", "rho_d=0.6,rho_s=0.2,f=30").unwrap().as_brdf(), &opts);
+    let p1 = render_brdf_sphere(
+        Material::from_args("phong", "rho_d=0.1,rho_s=0.2,f=30")
+            .unwrap()
+            .as_brdf(),
+        &opts,
+    );
+    let p2 = render_brdf_sphere(
+        Material::from_args("phong", "rho_d=0.6,rho_s=0.2,f=30")
+            .unwrap()
+            .as_brdf(),
+        &opts,
+    );
     assert!(sum(&p2) > 2.0 * sum(&p1));
 }
 
@@ -139,7 +178,11 @@ fn several_lights_add_up_and_point_lights_fall_off() {
         position: DVec3::new(2.0, 1.0, 3.0),
         intensity: [10.0, 5.0, 1.0],
     };
-    let opts = |lights: Vec<Light>| SphereOptions { size: 40, lights, ..Default::default() };
+    let opts = |lights: Vec<Light>| SphereOptions {
+        size: 40,
+        lights,
+        ..Default::default()
+    };
     let ia = render_brdf_sphere(m.as_brdf(), &opts(vec![a]));
     let ib = render_brdf_sphere(m.as_brdf(), &opts(vec![b]));
     let iab = render_brdf_sphere(m.as_brdf(), &opts(vec![a, b]));
@@ -160,16 +203,21 @@ fn several_lights_add_up_and_point_lights_fall_off() {
     let r = 0.4 / PI + 0.3 * 22.0 / (2.0 * PI) * cos_rv.max(0.0).powf(20.0);
     assert!(cos_v > 0.0);
     let want = 10.0 / d.length_squared() * r * cos_i;
-    assert!((f64::from(ib.get(x, y).unwrap()[0]) - want).abs() < 1e-5 * want, "{want}");
+    assert!(
+        (f64::from(ib.get(x, y).unwrap()[0]) - want).abs() < 1e-5 * want,
+        "{want}"
+    );
 }
 
 #[test]
 fn the_rgb_hook_replaces_the_wavelength_mapping() {
     let m = Material::from_args("lambert", "rho_d=0.5").unwrap();
     let l = DVec3::new(0.0, 0.0, 1.0);
-    let img = render_brdf_sphere_with(m.as_brdf(), &one_light(32, l, 1.0), |b: &dyn Brdf, wi, wv| {
-        [b.eval_dir(700.0, wi, wv) * PI, 0.0, 1.0]
-    });
+    let img = render_brdf_sphere_with(
+        m.as_brdf(),
+        &one_light(32, l, 1.0),
+        |b: &dyn Brdf, wi, wv| [b.eval_dir(700.0, wi, wv) * PI, 0.0, 1.0],
+    );
     let n = sphere_normal(32, 16, 16).unwrap();
     let p = img.get(16, 16).unwrap();
     assert!((f64::from(p[0]) - 0.5 * n.z).abs() < 1e-6);
@@ -182,7 +230,13 @@ fn supersampling_antialiases_the_outline() {
     let m = Material::from_args("lambert", "rho_d=1").unwrap();
     let l = DVec3::Z;
     let one = render_brdf_sphere(m.as_brdf(), &one_light(32, l, PI));
-    let four = render_brdf_sphere(m.as_brdf(), &SphereOptions { supersample: 4, ..one_light(32, l, PI) });
+    let four = render_brdf_sphere(
+        m.as_brdf(),
+        &SphereOptions {
+            supersample: 4,
+            ..one_light(32, l, PI)
+        },
+    );
     assert!(four.all_finite());
     // Some outline pixels are partly covered: strictly between 0 and their neighbours.
     let partial = (0..32)

@@ -41,7 +41,11 @@ pub struct Args {
     /// The table to fit (default: the bundled fixture).
     file: Option<PathBuf>,
     /// Models to fit, comma-separated: lambert, phong, cook-torrance.
-    #[arg(long, value_delimiter = ',', default_value = "lambert,phong,cook-torrance")]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "lambert,phong,cook-torrance"
+    )]
     models: Vec<String>,
     /// Outer solvers, comma-separated: brent, nelder-mead.
     #[arg(long, value_delimiter = ',', default_value = "brent,nelder-mead")]
@@ -56,7 +60,12 @@ pub struct Args {
     #[arg(long, default_value = "")]
     fix: String,
     /// Output directory.
-    #[arg(short = 'o', long = "output", value_name = "DIR", default_value = "brdfkit-report")]
+    #[arg(
+        short = 'o',
+        long = "output",
+        value_name = "DIR",
+        default_value = "brdfkit-report"
+    )]
     output: PathBuf,
     /// Sphere size in pixels.
     #[arg(long, value_name = "N", default_value_t = 256)]
@@ -101,7 +110,9 @@ impl Progress {
             return ProgressBar::hidden();
         }
         let pb = ProgressBar::new(len as u64);
-        pb.set_style(Self::style("{spinner} {prefix} [{bar:30}] {pos}/{len} {msg} {elapsed}"));
+        pb.set_style(Self::style(
+            "{spinner} {prefix} [{bar:30}] {pos}/{len} {msg} {elapsed}",
+        ));
         pb.set_prefix(msg);
         pb.enable_steady_tick(Duration::from_millis(120));
         pb
@@ -109,20 +120,17 @@ impl Progress {
 }
 
 /// The data as a BRDF for its own sphere and slice curves, where it is a
-/// measured table.
-fn tabulated(file: &Path, samples: usize) -> anyhow::Result<Option<Box<dyn Brdf>>> {
-    let fmt = format_of(file)?;
-    let use_it = match fmt {
-        Format::Merl | Format::Exr => true,
-        Format::Astm => samples <= MAX_NEAREST_SAMPLES,
-        Format::Csv => false,
+/// measured table, with how it is evaluated.
+fn tabulated(file: &Path, samples: usize) -> anyhow::Result<Option<(Box<dyn Brdf>, String)>> {
+    let note = match format_of(file)? {
+        Format::Merl | Format::Exr => "trilinear interpolation in the measured MERL table",
+        Format::Astm if samples <= MAX_NEAREST_SAMPLES => {
+            "the nearest measured sample (blocky where the table is sparse)"
+        }
+        Format::Astm | Format::Csv => return Ok(None),
     };
-    if !use_it {
-        return Ok(None);
-    }
-    Ok(Some(
-        load_brdf(file).with_context(|| format!("reading {} as a BRDF", file.display()))?,
-    ))
+    let brdf = load_brdf(file).with_context(|| format!("reading {} as a BRDF", file.display()))?;
+    Ok(Some((brdf, note.to_string())))
 }
 
 /// Runs `brdfkit compare`.
@@ -176,9 +184,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if !args.force && md.exists() {
         return Err(Error::Exists(md).into());
     }
-    let file = args.file.clone().unwrap_or_else(|| PathBuf::from(DEFAULT_FIXTURE));
+    let file = args
+        .file
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(DEFAULT_FIXTURE));
     if args.file.is_none() && !file.exists() {
-        anyhow::bail!("the bundled fixture {} is missing; give FILE", file.display());
+        anyhow::bail!(
+            "the bundled fixture {} is missing; give FILE",
+            file.display()
+        );
     }
     let progress = Progress { quiet: args.quiet };
 
@@ -218,13 +232,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         sphere_size: args.size,
         force: args.force,
         source: Some(file.display().to_string()),
+        data_note: table.as_ref().map(|t| t.1.clone()),
         ..ReportOptions::default()
     };
     let pb = progress.bar(0, "report".into());
     let written = write_compare_report_with(
         dir,
         &samples,
-        table.as_deref(),
+        table.as_ref().map(|t| &*t.0),
         &reports,
         &opts,
         &mut |done, total, what| {
@@ -263,7 +278,15 @@ fn print_table(
     let metric = reports.first().map_or("l2", |r| r.metric.as_str());
     writeln!(w, "{} ({n} samples, metric {metric})", file.display())?;
     let head = [
-        "rank", "model", "solver", "metric RMSE", "RMSE", "rel. RMSE", "time (s)", "iters", "converged",
+        "rank",
+        "model",
+        "solver",
+        "metric RMSE",
+        "RMSE",
+        "rel. RMSE",
+        "time (s)",
+        "iters",
+        "converged",
     ];
     let rows: Vec<[String; 9]> = reports
         .iter()
@@ -305,7 +328,11 @@ fn print_table(
     };
     writeln!(w, "{}", line(head.to_vec()).trim_end())?;
     for row in &rows {
-        writeln!(w, "{}", line(row.iter().map(String::as_str).collect()).trim_end())?;
+        writeln!(
+            w,
+            "{}",
+            line(row.iter().map(String::as_str).collect()).trim_end()
+        )?;
     }
     writeln!(w, "report: {}", md.display())
 }

@@ -130,8 +130,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     let text = std::fs::read_to_string(&mat_path)
         .with_context(|| format!("reading {}", mat_path.display()))?;
-    let material = parse_material(&text)
-        .with_context(|| format!("{}: not a material", mat_path.display()))?;
+    let material =
+        parse_material(&text).with_context(|| format!("{}: not a material", mat_path.display()))?;
     let opts = SphereOptions {
         size: args.size.unwrap_or(256),
         supersample: args.supersample,

@@ -91,9 +91,17 @@ fn candidates() -> Vec<PathBuf> {
             .file_name()
             .map(|n| n.to_string_lossy().to_ascii_lowercase())
             .unwrap_or_default();
-        let styled = ["bold", "italic", "oblique", "light", "mono", "math", "condensed"]
-            .iter()
-            .any(|s| name.contains(s));
+        let styled = [
+            "bold",
+            "italic",
+            "oblique",
+            "light",
+            "mono",
+            "math",
+            "condensed",
+        ]
+        .iter()
+        .any(|s| name.contains(s));
         (!name.contains("sans"), styled, name)
     });
     out.extend(found);

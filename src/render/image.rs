@@ -80,7 +80,11 @@ impl Image {
 
     /// An image whose pixel (x, y) is `f(x, y)`.
     #[must_use]
-    pub fn from_fn(width: usize, height: usize, mut f: impl FnMut(usize, usize) -> [f32; 3]) -> Self {
+    pub fn from_fn(
+        width: usize,
+        height: usize,
+        mut f: impl FnMut(usize, usize) -> [f32; 3],
+    ) -> Self {
         let mut pixels = Vec::with_capacity(width * height);
         for y in 0..height {
             for x in 0..width {
@@ -230,14 +234,14 @@ impl Image {
             .largest_resolution_level()
             .rgb_channels(
                 |size, _| Image::new(size.width(), size.height(), [0.0; 3]),
-                |img: &mut Image, pos, (r, g, b): (f32, f32, f32)| img.set(pos.x(), pos.y(), [r, g, b]),
+                |img: &mut Image, pos, (r, g, b): (f32, f32, f32)| {
+                    img.set(pos.x(), pos.y(), [r, g, b])
+                },
             )
             .first_valid_layer()
             .all_attributes()
             .from_file(path)
-            .map_err(|e| {
-                Error::parse(path, crate::error::Position::None, format!("EXR: {e}"))
-            })?;
+            .map_err(|e| Error::parse(path, crate::error::Position::None, format!("EXR: {e}")))?;
         Ok(img.layer_data.channel_data.pixels)
     }
 
@@ -278,7 +282,9 @@ pub(crate) fn encode_png_rgb8(
 ) -> Result<()> {
     let err = |e: png::EncodingError| Error::io(path, std::io::Error::other(e.to_string()));
     let (Ok(wu), Ok(hu)) = (u32::try_from(width), u32::try_from(height)) else {
-        return Err(Error::Data(format!("image {width}×{height} is too large for PNG")));
+        return Err(Error::Data(format!(
+            "image {width}×{height} is too large for PNG"
+        )));
     };
     let mut enc = png::Encoder::new(w, wu, hu);
     enc.set_color(png::ColorType::Rgb);
@@ -350,7 +356,11 @@ pub fn grid(panels: &[&Image], labels: Option<&[String]>, opts: &GridOptions) ->
     let rows = panels.len().div_ceil(cols);
     let cw = panels.iter().map(|p| p.width).max().unwrap_or(0);
     let ph = panels.iter().map(|p| p.height).max().unwrap_or(0);
-    let lh = if labels.is_some() { opts.label_height } else { 0 };
+    let lh = if labels.is_some() {
+        opts.label_height
+    } else {
+        0
+    };
     let ch = ph + lh;
     let g = opts.gap;
     let mut out = Image::new(

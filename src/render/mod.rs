@@ -34,9 +34,7 @@ pub mod sphere;
 pub use image::{srgb_decode, srgb_encode, Image};
 #[cfg(feature = "fit")]
 pub use report::{write_compare_report, write_compare_report_with, ReportOptions};
-pub use seed::{
-    render_seed_sphere, seed_figures, SeedFigure, SeedLight, SeedMaterial, SeedScene,
-};
+pub use seed::{render_seed_sphere, seed_figures, SeedFigure, SeedLight, SeedMaterial, SeedScene};
 pub use sphere::{
     render_brdf_sphere, render_brdf_sphere_with, render_sphere, rgb_at_representative_wavelengths,
     sphere_normal, Light, SphereOptions,

@@ -55,7 +55,11 @@ trait Figure {
     /// Pixel size of the figure.
     fn size(&self) -> (u32, u32);
     /// Draws onto `root`; `text` says whether a font is available.
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, text: bool) -> Result<(), String>;
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        text: bool,
+    ) -> Result<(), String>;
 }
 
 fn plot_err(path: &Path, e: impl std::fmt::Display) -> Error {
@@ -127,6 +131,17 @@ fn log_range(it: impl Iterator<Item = f64>, pad: f64, fallback: (f64, f64)) -> (
     (lo / pad, hi * pad)
 }
 
+/// `1e-3` at powers of ten, nothing between (log axes).
+#[cfg(feature = "fit")]
+fn decade_label(v: &f64) -> String {
+    let l = v.log10();
+    if (l - l.round()).abs() < 1e-6 {
+        format!("1e{}", l.round() as i32)
+    } else {
+        String::new()
+    }
+}
+
 #[cfg(feature = "fit")]
 struct ErrorTimeFigure<'a> {
     reports: &'a [FitReport],
@@ -155,7 +170,11 @@ impl Figure for ErrorTimeFigure<'_> {
         (900, 560)
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, text: bool) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        text: bool,
+    ) -> Result<(), String> {
         let all: Vec<(f64, f64)> = self.reports.iter().flat_map(|r| self.points(r)).collect();
         let (x0, x1) = log_range(all.iter().map(|p| p.0), 1.5, (1e-4, 1.0));
         let (y0, y1) = log_range(all.iter().map(|p| p.1), 1.5, (1e-6, 1.0));
@@ -182,8 +201,8 @@ impl Figure for ErrorTimeFigure<'_> {
             if text {
                 mesh.x_desc("run time (s)")
                     .y_desc(format!("RMSE ({metric} metric)"))
-                    .x_label_formatter(&|v| format!("{v:.0e}"))
-                    .y_label_formatter(&|v| format!("{v:.0e}"));
+                    .x_label_formatter(&decade_label)
+                    .y_label_formatter(&decade_label);
             } else {
                 mesh.disable_x_axis().disable_y_axis();
             }
@@ -213,16 +232,6 @@ impl Figure for ErrorTimeFigure<'_> {
             chart
                 .draw_series(std::iter::once(Circle::new(last, 5, col.filled())))
                 .map_err(|e| e.to_string())?;
-            if text && !self.traces {
-                let style = TextStyle::from((font::FAMILY, 14).into_font())
-                    .color(&BLACK)
-                    .pos(Pos::new(HPos::Left, VPos::Center));
-                chart
-                    .draw_series(std::iter::once(
-                        EmptyElement::at(last) + Text::new(format!("  {}", fit_label(r)), (0, 0), style),
-                    ))
-                    .map_err(|e| e.to_string())?;
-            }
         }
         if text && !self.reports.is_empty() {
             chart
@@ -262,7 +271,11 @@ pub fn error_vs_time(reports: &[FitReport], stem: &Path, force: bool) -> Result<
 ///
 /// # Errors
 /// As [`error_vs_time`].
-pub fn final_error_vs_time(reports: &[FitReport], stem: &Path, force: bool) -> Result<Vec<PathBuf>> {
+pub fn final_error_vs_time(
+    reports: &[FitReport],
+    stem: &Path,
+    force: bool,
+) -> Result<Vec<PathBuf>> {
     write_figure(
         &ErrorTimeFigure {
             reports,
@@ -347,11 +360,16 @@ fn mean_eval(brdf: &dyn Brdf, data: &SampleSet, phi_i: f64, ti: f64, phi_v: f64,
         / n as f64
 }
 
+/// At most this many data points are drawn per slice (evenly spread in
+/// signed θv), so dense tables (MERL) do not hide the curves.
+pub const MAX_SLICE_POINTS: usize = 240;
+
 /// Incidence-plane slices of `data` at each angle of `theta_i` (radians).
 ///
 /// Data points are the samples with |sin(φv − φi)| ≤ sin 3° and
 /// |θi − θi,k| ≤ 1°; when fewer than 12 qualify, both tolerances double (up
-/// to 24° and 8°) until enough do. Curves: `tabulated` (labelled `data`)
+/// to 24° and 8°) until enough do; at most [`MAX_SLICE_POINTS`] are kept,
+/// evenly spread over the sorted angles. Curves: `tabulated` (labelled `data`)
 /// and each of `fits`, evaluated at φi = 0, signed θv ∈ [−89.5°, 89.5°] in
 /// 0.25° steps (isotropic models and tables do not depend on φi).
 #[must_use]
@@ -392,6 +410,12 @@ pub fn incidence_plane_slices(
                 tol_theta *= 2.0;
             }
             pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            if pts.len() > MAX_SLICE_POINTS {
+                let n = pts.len();
+                pts = (0..MAX_SLICE_POINTS)
+                    .map(|k| pts[k * (n - 1) / (MAX_SLICE_POINTS - 1)])
+                    .collect();
+            }
             let curve = |b: &dyn Brdf| -> Vec<(f64, f64)> {
                 (-358..=358)
                     .map(|k| {
@@ -484,7 +508,11 @@ impl Figure for PolarFigure<'_> {
         )
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, text: bool) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        text: bool,
+    ) -> Result<(), String> {
         let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
         let (head, body) = root.split_vertically(36);
         if text {
@@ -497,7 +525,10 @@ impl Figure for PolarFigure<'_> {
                 &TextStyle::from((font::FAMILY, 18).into_font())
                     .color(&BLACK)
                     .pos(Pos::new(HPos::Center, VPos::Center)),
-                (i32::try_from(PANEL_W as usize * self.cols() / 2).unwrap_or(0), 18),
+                (
+                    i32::try_from(PANEL_W as usize * self.cols() / 2).unwrap_or(0),
+                    18,
+                ),
             )
             .map_err(e)?;
         }
@@ -507,17 +538,22 @@ impl Figure for PolarFigure<'_> {
             self.draw_panel(slice, area, text)?;
         }
         if text {
-            let colw = i32::try_from(foot.dim_in_pixel().0 as usize / LEGEND_PER_ROW).unwrap_or(300);
+            let colw =
+                i32::try_from(foot.dim_in_pixel().0 as usize / LEGEND_PER_ROW).unwrap_or(300);
             let row = LEGEND_ROW as i32;
             for (i, (label, col, line)) in self.legend().into_iter().enumerate() {
                 let i = i32::try_from(i).unwrap_or(0);
                 let per = LEGEND_PER_ROW as i32;
                 let (x, y) = (16 + (i % per) * colw, 4 + row / 2 + (i / per) * row);
                 if line {
-                    foot.draw(&PathElement::new(vec![(x, y), (x + 24, y)], col.stroke_width(3)))
-                        .map_err(e)?;
+                    foot.draw(&PathElement::new(
+                        vec![(x, y), (x + 24, y)],
+                        col.stroke_width(3),
+                    ))
+                    .map_err(e)?;
                 } else {
-                    foot.draw(&Circle::new((x + 12, y), 3, col.filled())).map_err(e)?;
+                    foot.draw(&Circle::new((x + 12, y), 3, col.filled()))
+                        .map_err(e)?;
                 }
                 foot.draw_text(
                     &label,
@@ -562,13 +598,22 @@ impl PolarFigure<'_> {
         let mut chart = ChartBuilder::on(&inner)
             .build_cartesian_2d(-xr..xr, y0..y0 + h / px)
             .map_err(e)?;
-        let rmax = s
-            .data
-            .iter()
-            .map(|p| p.1)
-            .chain(s.curves.iter().flat_map(|c| c.1.iter().map(|p| p.1)))
-            .filter(|v| v.is_finite())
-            .fold(0.0f64, f64::max);
+        // Framed by the data (its points and its own curve) where there is
+        // any, so one runaway fit does not flatten the plot; fits beyond it
+        // are clipped at the outer ring.
+        let max_of =
+            |it: &mut dyn Iterator<Item = f64>| it.filter(|v| v.is_finite()).fold(0.0f64, f64::max);
+        let mut rmax = max_of(
+            &mut s.data.iter().map(|p| p.1).chain(
+                s.curves
+                    .iter()
+                    .filter(|c| c.0 == "data")
+                    .flat_map(|c| c.1.iter().map(|p| p.1)),
+            ),
+        );
+        if rmax <= 0.0 {
+            rmax = max_of(&mut s.curves.iter().flat_map(|c| c.1.iter().map(|p| p.1)));
+        }
         let rmax = if rmax > 0.0 { rmax * 1.05 } else { 1.0 };
         let floor = rmax * 1e-3;
         let scale = self.scale;
@@ -593,7 +638,10 @@ impl PolarFigure<'_> {
         for d in (-90..=90).step_by(30) {
             let th = f64::from(d).to_radians();
             chart
-                .draw_series(LineSeries::new(vec![(0.0, 0.0), pos(th, 1.0)], grid.stroke_width(1)))
+                .draw_series(LineSeries::new(
+                    vec![(0.0, 0.0), pos(th, 1.0)],
+                    grid.stroke_width(1),
+                ))
                 .map_err(e)?;
         }
         // The light (−θi) and its mirror direction (+θi).
@@ -610,12 +658,26 @@ impl PolarFigure<'_> {
                 light.mix(0.35).stroke_width(1),
             ))
             .map_err(e)?;
+        // Fits first, the best on top; then the data's curve and points.
         let mut ci = 0;
-        for (label, pts) in &s.curves {
-            let col = curve_colour(label, &mut ci);
-            let line: Vec<(f64, f64)> = pts.iter().map(|&(th, r)| pos(th, radius(r))).collect();
+        type Line = (RGBColor, Vec<(f64, f64)>, bool);
+        let lines: Vec<Line> = s
+            .curves
+            .iter()
+            .map(|(label, pts)| {
+                let col = curve_colour(label, &mut ci);
+                let line = pts.iter().map(|&(th, r)| pos(th, radius(r))).collect();
+                (col, line, label == "data")
+            })
+            .collect();
+        let (data_lines, mut fit_lines): (Vec<_>, Vec<_>) = lines.into_iter().partition(|l| l.2);
+        fit_lines.reverse();
+        for (col, line, is_data) in fit_lines.into_iter().chain(data_lines) {
+            // The data's thin line on top of broad fits keeps both visible
+            // where a fit matches.
+            let width = if is_data { 1 } else { 3 };
             chart
-                .draw_series(LineSeries::new(line, col.stroke_width(2)))
+                .draw_series(LineSeries::new(line, col.stroke_width(width)))
                 .map_err(e)?;
         }
         chart
@@ -628,7 +690,7 @@ impl PolarFigure<'_> {
         if text {
             chart
                 .draw_series(std::iter::once(Text::new(
-                    format!("outer ring: R = {rmax:.3e}"),
+                    format!("outer ring: R = {rmax:.3e} (larger values clipped)"),
                     (-xr + 0.02, y0 + 0.02),
                     TextStyle::from((font::FAMILY, 12).into_font())
                         .color(&RGBColor(90, 90, 90))
@@ -644,6 +706,11 @@ impl PolarFigure<'_> {
 ///
 /// # Errors
 /// As [`error_vs_time`].
-pub fn polar_slices(slices: &[PolarSlice], scale: PolarScale, stem: &Path, force: bool) -> Result<Vec<PathBuf>> {
+pub fn polar_slices(
+    slices: &[PolarSlice],
+    scale: PolarScale,
+    stem: &Path,
+    force: bool,
+) -> Result<Vec<PathBuf>> {
     write_figure(&PolarFigure { slices, scale }, stem, force)
 }

@@ -13,7 +13,7 @@
 //! | `polar_slices.{svg,png}`, `polar_slices_log.{svg,png}` | incidence-plane slices, linear and log radius |
 //! | `spheres.{png,exr}` | every sphere side by side, labelled |
 //! | `sphere_data.{png,exr}` | the data's own sphere (only for a tabulated BRDF) |
-//! | `sphere_NN_MODEL_SOLVER.{png,exr}` | each fit's sphere, NN its rank |
+//! | `sphere_MODEL_SOLVER.{png,exr}` | each fit's sphere |
 //! | `colours.png` | the colours of spectral ρd, ρs under D65 (spectral data only) |
 //! | `fits.json` | the fit reports (feature `json`) |
 //!
@@ -24,6 +24,7 @@
 //! sRGB-encoded. The exposure is stated in the report.
 
 use crate::brdf::Brdf;
+use crate::colour::{decode_srgb, spectrum_summary, ColourSummary, Illuminant};
 use crate::fit::{FitReport, ParamValue};
 use crate::render::font;
 use crate::render::image::{grid, GridOptions, Image};
@@ -32,7 +33,6 @@ use crate::render::plot::{
     polar_slices, slice_angles, PolarScale,
 };
 use crate::render::sphere::{render_brdf_sphere, sphere_normal, SphereOptions};
-use crate::colour::{decode_srgb, spectrum_summary, ColourSummary, Illuminant};
 use crate::spectrum::Channels;
 use crate::{Error, Material, Result, SampleSet, Spectrum};
 use std::fmt::Write as _;
@@ -115,13 +115,36 @@ pub fn rank_order(reports: &[FitReport]) -> Vec<usize> {
 
 fn sanitize(s: &str) -> String {
     s.chars()
-        .map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '-' })
+        .map(|c| {
+            if c.is_ascii_alphanumeric() {
+                c.to_ascii_lowercase()
+            } else {
+                '-'
+            }
+        })
         .collect()
 }
 
-/// The file stem of the sphere of the fit with 1-based `rank`.
-fn sphere_stem(rank: usize, r: &FitReport) -> String {
-    format!("sphere_{rank:02}_{}_{}", sanitize(r.model.name()), sanitize(&r.solver))
+/// The file stems of the fits' spheres, in rank order:
+/// `sphere_MODEL_SOLVER`, with `_2`, `_3`, … for repeats, so the names stay
+/// the same from run to run whatever the ranking.
+fn sphere_stems(ranked: &[&FitReport]) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for r in ranked {
+        let base = format!(
+            "sphere_{}_{}",
+            sanitize(r.model.name()),
+            sanitize(&r.solver)
+        );
+        let mut stem = base.clone();
+        let mut k = 1;
+        while out.contains(&stem) {
+            k += 1;
+            stem = format!("{base}_{k}");
+        }
+        out.push(stem);
+    }
+    out
 }
 
 /// Every file [`write_compare_report_with`] writes for these inputs.
@@ -143,16 +166,20 @@ pub fn report_files(
     if opts.html {
         out.push(dir.join("report.html"));
     }
-    for stem in ["error_vs_time", "final_error_vs_time", "polar_slices", "polar_slices_log"] {
+    for stem in [
+        "error_vs_time",
+        "final_error_vs_time",
+        "polar_slices",
+        "polar_slices_log",
+    ] {
         out.extend(plot_paths(&dir.join(stem)));
     }
     let mut stems = vec!["spheres".to_string()];
     if tabulated {
         stems.push("sphere_data".into());
     }
-    for (rank, &i) in rank_order(reports).iter().enumerate() {
-        stems.push(sphere_stem(rank + 1, &reports[i]));
-    }
+    let ranked: Vec<&FitReport> = rank_order(reports).iter().map(|&i| &reports[i]).collect();
+    stems.extend(sphere_stems(&ranked));
     for s in stems {
         out.push(dir.join(format!("{s}.png")));
         #[cfg(feature = "exr")]
@@ -197,7 +224,9 @@ pub fn fmt_params(r: &FitReport) -> String {
                     let hi = c.iter().copied().fold(f64::NEG_INFINITY, f64::max);
                     format!("{} bands {}…{}", c.len(), fmt_num(lo), fmt_num(hi))
                 }
-                ParamValue::Channels(c) => c.iter().map(|x| fmt_num(*x)).collect::<Vec<_>>().join(":"),
+                ParamValue::Channels(c) => {
+                    c.iter().map(|x| fmt_num(*x)).collect::<Vec<_>>().join(":")
+                }
                 ParamValue::Word(w) => w.clone(),
             };
             format!("{k}={v}")
@@ -255,7 +284,9 @@ fn colour_cell(c: &ColourSummary) -> String {
 }
 
 fn html_escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
 }
 
 fn md_escape(s: &str) -> String {
@@ -279,7 +310,9 @@ pub fn write_compare_report_with(
     progress: &mut dyn FnMut(usize, usize, &str),
 ) -> Result<PathBuf> {
     if reports.is_empty() {
-        return Err(Error::Data("a compare report needs at least one fit".into()));
+        return Err(Error::Data(
+            "a compare report needs at least one fit".into(),
+        ));
     }
     if opts.sphere_size == 0 {
         return Err(Error::Data("sphere size must be at least 1 pixel".into()));
@@ -316,9 +349,19 @@ pub fn write_compare_report_with(
         .map(|(k, r)| (format!("{}. {}", k + 1, fit_label(r)), r.material.as_brdf()))
         .collect();
     let slices = incidence_plane_slices(data, tabulated, &fits, &angles);
-    polar_slices(&slices, PolarScale::Linear, &dir.join("polar_slices"), force)?;
+    polar_slices(
+        &slices,
+        PolarScale::Linear,
+        &dir.join("polar_slices"),
+        force,
+    )?;
     step("polar slices", &mut done);
-    polar_slices(&slices, PolarScale::Log, &dir.join("polar_slices_log"), force)?;
+    polar_slices(
+        &slices,
+        PolarScale::Log,
+        &dir.join("polar_slices_log"),
+        force,
+    )?;
     step("polar slices (log)", &mut done);
 
     // Spheres.
@@ -340,9 +383,10 @@ pub fn write_compare_report_with(
         });
         step("data sphere", &mut done);
     }
-    for (k, r) in ranked.iter().enumerate() {
+    let stems = sphere_stems(&ranked.iter().collect::<Vec<_>>());
+    for (k, (r, stem)) in ranked.iter().zip(stems).enumerate() {
         spheres.push(Rendered {
-            stem: sphere_stem(k + 1, r),
+            stem,
             label: format!("{}. {}", k + 1, fit_label(r)),
             img: render_brdf_sphere(r.material.as_brdf(), &sopts),
         });
@@ -350,9 +394,12 @@ pub fn write_compare_report_with(
     }
     let exposure = auto_exposure(&spheres[0].img);
     for s in &spheres {
-        s.img.scaled(exposure).write_png(&dir.join(format!("{}.png", s.stem)), force)?;
+        s.img
+            .scaled(exposure)
+            .write_png(&dir.join(format!("{}.png", s.stem)), force)?;
         #[cfg(feature = "exr")]
-        s.img.write_exr(&dir.join(format!("{}.exr", s.stem)), force)?;
+        s.img
+            .write_exr(&dir.join(format!("{}.exr", s.stem)), force)?;
     }
     let labels: Vec<String> = spheres.iter().map(|s| s.label.clone()).collect();
     let gopts = GridOptions {
@@ -445,15 +492,16 @@ fn coefficient_colours(data: &SampleSet, ranked: &[FitReport]) -> Vec<Coefficien
         .collect()
 }
 
-/// One swatch pair (ρd | ρs) per fit, labelled.
+/// One swatch pair per fit (ρd left, ρs right), labelled.
 fn write_colours_image(colours: &[CoefficientColours], path: &Path, force: bool) -> Result<()> {
     let lin = |c: &ColourSummary| decode_srgb(c.rgb).map(|v| v as f32);
     let panels: Vec<Image> = colours
         .iter()
         .map(|c| {
             let d = lin(&c.rho_d);
-            let s = c.rho_s.as_ref().map_or([0.0; 3], lin);
-            Image::from_fn(128, 48, |x, _| if x < 64 { d } else { s })
+            // No specular lobe (Lambert): the background shows through.
+            let s = c.rho_s.as_ref().map_or([1.0; 3], lin);
+            Image::from_fn(240, 40, |x, _| if x < 120 { d } else { s })
         })
         .collect();
     let refs: Vec<&Image> = panels.iter().collect();
@@ -462,7 +510,7 @@ fn write_colours_image(colours: &[CoefficientColours], path: &Path, force: bool)
         &refs,
         Some(&labels),
         &GridOptions {
-            columns: 4,
+            columns: 3,
             gap: 8,
             background: [1.0; 3],
             text: [0.0; 3],
@@ -521,7 +569,10 @@ impl Doc<'_> {
         if let Some(s) = self.source {
             out.push(format!("Data: `{s}`"));
         }
-        out.push(format!("{} samples ({channels}); metric `{metric}`.", d.len()));
+        out.push(format!(
+            "{} samples ({channels}); metric `{metric}`.",
+            d.len()
+        ));
         if let Some(best) = self.ranked.first() {
             out.push(format!(
                 "Best fit: {} ({}) with metric RMSE {} in {} s.",
@@ -599,7 +650,10 @@ impl Doc<'_> {
             "\nRank by metric RMSE. RMSE and max abs error are on R in 1/sr; relative RMSE is RMSE over the RMS of the data.\n"
         );
         let _ = writeln!(s, "## Error against run time\n");
-        let _ = writeln!(s, "![error against run time](error_vs_time.png) ([SVG](error_vs_time.svg))\n");
+        let _ = writeln!(
+            s,
+            "![error against run time](error_vs_time.png) ([SVG](error_vs_time.svg))\n"
+        );
         let _ = writeln!(
             s,
             "![final error against run time](final_error_vs_time.png) ([SVG](final_error_vs_time.svg))\n"
@@ -610,8 +664,14 @@ impl Doc<'_> {
             "θi = {}. Points: samples within a few degrees of the incidence plane; curves: each fit (and the data, when it is a table). The light is the orange ray on the left, its mirror direction the faint ray on the right.\n",
             self.angles_text()
         );
-        let _ = writeln!(s, "![polar slices](polar_slices.png) ([SVG](polar_slices.svg))\n");
-        let _ = writeln!(s, "![polar slices, log radius](polar_slices_log.png) ([SVG](polar_slices_log.svg))\n");
+        let _ = writeln!(
+            s,
+            "![polar slices](polar_slices.png) ([SVG](polar_slices.svg))\n"
+        );
+        let _ = writeln!(
+            s,
+            "![polar slices, log radius](polar_slices_log.png) ([SVG](polar_slices_log.svg))\n"
+        );
         let _ = writeln!(s, "## Spheres\n");
         let _ = writeln!(s, "{}\n", self.sphere_text());
         let _ = writeln!(s, "![spheres](spheres.png)\n");
@@ -627,7 +687,10 @@ impl Doc<'_> {
                 s,
                 "Reflectance spectra ρd(λ), ρs(λ) under D65 as sRGB (white: Y = 1; clipped to the gamut where marked).\n"
             );
-            let _ = writeln!(s, "![coefficient colours](colours.png)\n");
+            let _ = writeln!(
+                s,
+                "![coefficient colours](colours.png) (each fit: ρd left, ρs right)\n"
+            );
             let _ = writeln!(s, "| fit | ρd | ρs |\n|---|---|---|");
             for c in &self.colours {
                 let _ = writeln!(
@@ -673,20 +736,41 @@ impl Doc<'_> {
         }
         let _ = writeln!(s, "</table>\n<p>Rank by metric RMSE. RMSE and max abs error are on R in 1/sr; relative RMSE is RMSE over the RMS of the data.</p>");
         let _ = writeln!(s, "<h2>Error against run time</h2>");
-        let _ = writeln!(s, "<p><img src=\"error_vs_time.svg\" alt=\"error against run time\"></p>");
-        let _ = writeln!(s, "<p><img src=\"final_error_vs_time.svg\" alt=\"final error against run time\"></p>");
+        let _ = writeln!(
+            s,
+            "<p><img src=\"error_vs_time.svg\" alt=\"error against run time\"></p>"
+        );
+        let _ = writeln!(
+            s,
+            "<p><img src=\"final_error_vs_time.svg\" alt=\"final error against run time\"></p>"
+        );
         let _ = writeln!(s, "<h2>Incidence-plane slices</h2>");
         let _ = writeln!(
             s,
             "<p>θi = {}. Points: samples within a few degrees of the incidence plane; curves: each fit (and the data, when it is a table).</p>",
             html_escape(&self.angles_text())
         );
-        let _ = writeln!(s, "<p><img src=\"polar_slices.svg\" alt=\"polar slices\"></p>");
-        let _ = writeln!(s, "<p><img src=\"polar_slices_log.svg\" alt=\"polar slices, log radius\"></p>");
-        let _ = writeln!(s, "<h2>Spheres</h2>\n<p>{}</p>", html_escape(&self.sphere_text()));
+        let _ = writeln!(
+            s,
+            "<p><img src=\"polar_slices.svg\" alt=\"polar slices\"></p>"
+        );
+        let _ = writeln!(
+            s,
+            "<p><img src=\"polar_slices_log.svg\" alt=\"polar slices, log radius\"></p>"
+        );
+        let _ = writeln!(
+            s,
+            "<h2>Spheres</h2>\n<p>{}</p>",
+            html_escape(&self.sphere_text())
+        );
         let _ = writeln!(s, "<p><img src=\"spheres.png\" alt=\"spheres\"></p>\n<ul>");
         for r in self.spheres {
-            let _ = write!(s, "<li>{}: <a href=\"{}.png\">PNG</a>", html_escape(&r.label), r.stem);
+            let _ = write!(
+                s,
+                "<li>{}: <a href=\"{}.png\">PNG</a>",
+                html_escape(&r.label),
+                r.stem
+            );
             #[cfg(feature = "exr")]
             let _ = write!(s, ", <a href=\"{}.exr\">EXR</a>", r.stem);
             let _ = writeln!(s, "</li>");

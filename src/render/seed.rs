@@ -126,7 +126,10 @@ impl SeedScene {
     pub fn validate(&self) -> Result<()> {
         let ok = |v: &[f64; 3]| v.iter().all(|x| x.is_finite() && *x >= 0.0);
         if !ok(&self.ambient) {
-            return Err(Error::param("ambient", "intensities must be finite and ≥ 0"));
+            return Err(Error::param(
+                "ambient",
+                "intensities must be finite and ≥ 0",
+            ));
         }
         for (j, l) in self.lights.iter().enumerate() {
             if !ok(&l.diffuse) || !ok(&l.specular) {
@@ -150,10 +153,7 @@ impl SeedScene {
 /// direction `v` (neither need be unit length).
 #[must_use]
 pub fn seed_intensity(m: &SeedMaterial, scene: &SeedScene, n: DVec3, v: DVec3) -> [f64; 3] {
-    let mut out = [0.0; 3];
-    for c in 0..3 {
-        out[c] = scene.ambient[c] * m.rho_a[c];
-    }
+    let mut out: [f64; 3] = std::array::from_fn(|c| scene.ambient[c] * m.rho_a[c]);
     for l in &scene.lights {
         let s = l.dir;
         let lambert = cos_between(s, n).max(0.0);
@@ -169,8 +169,8 @@ pub fn seed_intensity(m: &SeedMaterial, scene: &SeedScene, n: DVec3, v: DVec3) -
             0.0
         };
         let spec = if phong > 0.0 { phong.powf(m.f) } else { 0.0 };
-        for c in 0..3 {
-            out[c] += l.diffuse[c] * m.rho_d[c] * lambert + l.specular[c] * m.rho_s[c] * spec;
+        for (c, o) in out.iter_mut().enumerate() {
+            *o += l.diffuse[c] * m.rho_d[c] * lambert + l.specular[c] * m.rho_s[c] * spec;
         }
     }
     out
