@@ -48,11 +48,20 @@ fn benches(c: &mut Criterion) {
     g.bench_function("merl_read_full_file", |b| {
         b.iter(|| MerlTable::read(&merl_path).unwrap())
     });
-    g.bench_function("merl_to_samples", |b| b.iter(|| table.to_samples(None).unwrap()));
-    g.bench_function("merl_read_and_to_samples", |b| {
-        b.iter(|| MerlTable::read(&merl_path).unwrap().to_samples(None).unwrap())
+    g.bench_function("merl_to_samples", |b| {
+        b.iter(|| table.to_samples(None).unwrap())
     });
-    g.bench_function("csv_1m_rows_read", |b| b.iter(|| csv::read(&csv_path).unwrap()));
+    g.bench_function("merl_read_and_to_samples", |b| {
+        b.iter(|| {
+            MerlTable::read(&merl_path)
+                .unwrap()
+                .to_samples(None)
+                .unwrap()
+        })
+    });
+    g.bench_function("csv_1m_rows_read", |b| {
+        b.iter(|| csv::read(&csv_path).unwrap())
+    });
     g.bench_function("merl_tabulate_cook_torrance", |b| {
         b.iter(|| MerlTable::tabulate(&material()).unwrap())
     });

@@ -14,7 +14,10 @@ fn data_file(name: &str) -> Option<PathBuf> {
     if p.exists() {
         Some(p)
     } else {
-        eprintln!("note: {} is absent; skipping the Cornell data test", p.display());
+        eprintln!(
+            "note: {} is absent; skipping the Cornell data test",
+            p.display()
+        );
         None
     }
 }
@@ -30,13 +33,22 @@ fn cornell_files_load() {
         let s = &f.samples;
         assert_eq!(s.len(), 1439, "{name}");
         assert_eq!(f.get("NUM_POINTS"), Some("1439"));
-        assert_eq!(f.get("SYSTEM_NAME"), Some("Cornell/Kodak gonioreflectometer"));
+        assert_eq!(
+            f.get("SYSTEM_NAME"),
+            Some("Cornell/Kodak gonioreflectometer")
+        );
         assert_eq!(f.header.len(), 18, "every header key is kept");
-        let Channels::Spectral(l) = s.channels() else { panic!("spectral expected") };
+        let Channels::Spectral(l) = s.channels() else {
+            panic!("spectral expected")
+        };
         assert_eq!(l.len(), 31);
         assert_eq!(l[0], 400.0);
         assert_eq!(l[30], 700.0);
-        assert!(s.all_values().iter().flatten().all(|v| v.is_finite() && *v >= 0.0));
+        assert!(s
+            .all_values()
+            .iter()
+            .flatten()
+            .all(|v| v.is_finite() && *v >= 0.0));
         assert!(s.phi_i().iter().all(|&p| p == 0.0));
 
         // The maximum at 550 nm: near the 80°/80° mirror configuration.
@@ -52,17 +64,35 @@ fn cornell_files_load() {
         // (φs = π, θs ≈ θi): the Cornell convention is DESIGN's directly.
         for a in 1..=8 {
             let ti = (10.0 * a as f64).to_radians();
-            let rows: Vec<usize> = (0..s.len()).filter(|&k| (s.theta_i()[k] - ti).abs() < 1e-3).collect();
+            let rows: Vec<usize> = (0..s.len())
+                .filter(|&k| (s.theta_i()[k] - ti).abs() < 1e-3)
+                .collect();
             assert!(rows.len() > 150, "{name} θi {a}0°: {} rows", rows.len());
-            let k = *rows.iter().max_by(|&&a, &&b| v[a].total_cmp(&v[b])).unwrap();
-            assert!(s.phi_v()[k].abs() > PI - 1e-3, "{name} θi {a}0°: φs {}", s.phi_v()[k]);
-            assert!((s.theta_v()[k] - ti).abs() < 4f64.to_radians(), "{name} θi {a}0°");
+            let k = *rows
+                .iter()
+                .max_by(|&&a, &&b| v[a].total_cmp(&v[b]))
+                .unwrap();
+            assert!(
+                s.phi_v()[k].abs() > PI - 1e-3,
+                "{name} θi {a}0°: φs {}",
+                s.phi_v()[k]
+            );
+            assert!(
+                (s.theta_v()[k] - ti).abs() < 4f64.to_radians(),
+                "{name} θi {a}0°"
+            );
         }
 
         // load_samples detects the format; the cut-off applies.
         let all = load_samples(&path, &LoadOptions::default()).unwrap();
         assert_eq!(&all, s);
-        let cut = load_samples(&path, &LoadOptions { max_theta: Some(70f64.to_radians()) }).unwrap();
+        let cut = load_samples(
+            &path,
+            &LoadOptions {
+                max_theta: Some(70f64.to_radians()),
+            },
+        )
+        .unwrap();
         assert!(cut.len() < s.len() && !cut.is_empty());
         // And as a nearest-neighbour Brdf, a measured pair returns its value.
         let b = load_brdf(&path).unwrap();

@@ -16,7 +16,12 @@ fn parse_err<T: std::fmt::Debug>(r: Result<T>, file: &str) -> (Position, String)
         Err(e @ Error::Parse { .. }) => {
             let msg = e.to_string();
             assert!(msg.contains(file), "message `{msg}` does not name {file}");
-            let Error::Parse { position, reason, .. } = e else { unreachable!() };
+            let Error::Parse {
+                position, reason, ..
+            } = e
+            else {
+                unreachable!()
+            };
             (position, reason)
         }
         other => panic!("expected a parse error, got {other:?}"),
@@ -133,7 +138,11 @@ fn merl_trailing_bytes() {
 
 #[test]
 fn merl_nan_and_inf() {
-    for (bad, name) in [(f64::NAN, "NaN"), (f64::INFINITY, "inf"), (f64::NEG_INFINITY, "-inf")] {
+    for (bad, name) in [
+        (f64::NAN, "NaN"),
+        (f64::INFINITY, "inf"),
+        (f64::NEG_INFINITY, "-inf"),
+    ] {
         let mut b = merl_bytes();
         // Green channel (block 1), cell 1234.
         let n = CELLS + 1234;
@@ -141,7 +150,10 @@ fn merl_nan_and_inf() {
         b[at..at + 8].copy_from_slice(&bad.to_le_bytes());
         let (p, r) = parse_err(merl_parse(&b), "bad.binary");
         assert_eq!(byte(&p), at as u64);
-        assert!(r.contains("green") && r.contains(name) && r.contains("finite"), "{r}");
+        assert!(
+            r.contains("green") && r.contains(name) && r.contains("finite"),
+            "{r}"
+        );
     }
 }
 
@@ -162,7 +174,9 @@ fn merl_random_bytes() {
     let mut state = 12345u64;
     let b: Vec<u8> = (0..4096)
         .map(|_| {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (state >> 33) as u8
         })
         .collect();
@@ -189,7 +203,10 @@ fn merl_file_header_is_checked_before_allocating() {
     let (p, r) = parse_err(MerlTable::read(&t), "truncated.binary");
     assert_eq!(byte(&p), 1012);
     assert!(r.contains("truncated"), "{r}");
-    let (p, _) = parse_err(load_samples(&t, &LoadOptions::default()), "truncated.binary");
+    let (p, _) = parse_err(
+        load_samples(&t, &LoadOptions::default()),
+        "truncated.binary",
+    );
     assert_eq!(byte(&p), 1012);
     // A large sparse file with non-MERL dims: rejected from its 12-byte header.
     let sparse = dir.path().join("sparse.binary");
@@ -218,10 +235,16 @@ fn csv_with_row(row: &str) -> String {
 
 #[test]
 fn csv_missing_column() {
-    let (p, r) = parse_err(csv_parse(b"theta_i,phi_i,theta_v,value\n0.1,0,0.2,0.5\n"), "bad.csv");
+    let (p, r) = parse_err(
+        csv_parse(b"theta_i,phi_i,theta_v,value\n0.1,0,0.2,0.5\n"),
+        "bad.csv",
+    );
     assert_eq!(line_col(&p), (1, Some("phi_v")));
     assert!(r.contains("missing column `phi_v`"), "{r}");
-    let (p, r) = parse_err(csv_parse(b"theta_i,phi_i,theta_v,phi_v\n0.1,0,0.2,0.5\n"), "bad.csv");
+    let (p, r) = parse_err(
+        csv_parse(b"theta_i,phi_i,theta_v,phi_v\n0.1,0,0.2,0.5\n"),
+        "bad.csv",
+    );
     assert_eq!(line_col(&p), (1, Some("value")));
     assert!(r.contains("missing"), "{r}");
     let (p, _) = parse_err(csv_parse(b"theta_i,phi_i,theta_v,phi_v,r,b\n"), "bad.csv");
@@ -230,24 +253,36 @@ fn csv_missing_column() {
 
 #[test]
 fn csv_unknown_column() {
-    let (p, r) = parse_err(csv_parse(b"theta_i,phi_i,theta_v,phi_v,value,Theta\n"), "bad.csv");
+    let (p, r) = parse_err(
+        csv_parse(b"theta_i,phi_i,theta_v,phi_v,value,Theta\n"),
+        "bad.csv",
+    );
     assert_eq!(line_col(&p), (1, Some("Theta")));
     assert!(r.contains("unknown column"), "{r}");
 }
 
 #[test]
 fn csv_duplicate_columns() {
-    let (p, r) = parse_err(csv_parse(b"theta_i,phi_i,theta_v,phi_v,value,value\n"), "bad.csv");
+    let (p, r) = parse_err(
+        csv_parse(b"theta_i,phi_i,theta_v,phi_v,value,value\n"),
+        "bad.csv",
+    );
     assert_eq!(line_col(&p), (1, Some("value")));
     assert!(r.contains("duplicate"), "{r}");
-    let (p, r) = parse_err(csv_parse(b"theta_i,theta_i_deg,phi_i,theta_v,phi_v,value\n"), "bad.csv");
+    let (p, r) = parse_err(
+        csv_parse(b"theta_i,theta_i_deg,phi_i,theta_v,phi_v,value\n"),
+        "bad.csv",
+    );
     assert_eq!(line_col(&p), (1, Some("theta_i_deg")));
     assert!(r.contains("same angle"), "{r}");
 }
 
 #[test]
 fn csv_text_in_a_number() {
-    let (p, r) = parse_err(csv_parse(csv_with_row("0.1,0,zero,3.1,0.5").as_bytes()), "bad.csv");
+    let (p, r) = parse_err(
+        csv_parse(csv_with_row("0.1,0,zero,3.1,0.5").as_bytes()),
+        "bad.csv",
+    );
     assert_eq!(line_col(&p), (3, Some("theta_v")));
     assert!(r.contains("`zero` is not a number"), "{r}");
 }
@@ -260,13 +295,19 @@ fn csv_nan_and_inf() {
         assert_eq!(line_col(&p), (3, Some("value")));
         assert!(r.contains("not a finite number"), "{r}");
     }
-    let (p, _) = parse_err(csv_parse(csv_with_row("0.1,NaN,0.2,3.1,1").as_bytes()), "bad.csv");
+    let (p, _) = parse_err(
+        csv_parse(csv_with_row("0.1,NaN,0.2,3.1,1").as_bytes()),
+        "bad.csv",
+    );
     assert_eq!(line_col(&p), (3, Some("phi_i")));
 }
 
 #[test]
 fn csv_negative_value_and_weight() {
-    let (p, r) = parse_err(csv_parse(csv_with_row("0.1,0,0.2,3.1,-0.5").as_bytes()), "bad.csv");
+    let (p, r) = parse_err(
+        csv_parse(csv_with_row("0.1,0,0.2,3.1,-0.5").as_bytes()),
+        "bad.csv",
+    );
     assert_eq!(line_col(&p), (3, Some("value")));
     assert!(r.contains("negative"), "{r}");
     let t = "theta_i,phi_i,theta_v,phi_v,r,g,b,weight\n0.1,0,0.2,3,1,2,3,-1\n";
@@ -280,10 +321,16 @@ fn csv_negative_value_and_weight() {
 
 #[test]
 fn csv_angles_out_of_range() {
-    let (p, r) = parse_err(csv_parse(csv_with_row("1.6,0,0.2,3.1,0.5").as_bytes()), "bad.csv");
+    let (p, r) = parse_err(
+        csv_parse(csv_with_row("1.6,0,0.2,3.1,0.5").as_bytes()),
+        "bad.csv",
+    );
     assert_eq!(line_col(&p), (3, Some("theta_i")));
     assert!(r.contains("outside [0, π/2]"), "{r}");
-    let (p, _) = parse_err(csv_parse(csv_with_row("0.1,0,-0.01,3.1,0.5").as_bytes()), "bad.csv");
+    let (p, _) = parse_err(
+        csv_parse(csv_with_row("0.1,0,-0.01,3.1,0.5").as_bytes()),
+        "bad.csv",
+    );
     assert_eq!(line_col(&p), (3, Some("theta_v")));
     let t = "theta_i_deg,phi_i_deg,theta_v_deg,phi_v_deg,value\n10,0,91,180,1\n";
     let (p, r) = parse_err(csv_parse(t.as_bytes()), "bad.csv");
@@ -293,10 +340,16 @@ fn csv_angles_out_of_range() {
 
 #[test]
 fn csv_wrong_field_counts() {
-    let (p, r) = parse_err(csv_parse(csv_with_row("0.1,0,0.2,3.1").as_bytes()), "bad.csv");
+    let (p, r) = parse_err(
+        csv_parse(csv_with_row("0.1,0,0.2,3.1").as_bytes()),
+        "bad.csv",
+    );
     assert_eq!(line_col(&p), (3, Some("value")));
     assert!(r.contains("4 fields, the header has 5"), "{r}");
-    let (p, r) = parse_err(csv_parse(csv_with_row("0.1,0,0.2,3.1,1,2").as_bytes()), "bad.csv");
+    let (p, r) = parse_err(
+        csv_parse(csv_with_row("0.1,0,0.2,3.1,1,2").as_bytes()),
+        "bad.csv",
+    );
     assert_eq!(line_col(&p), (3, None));
     assert!(r.contains("6 fields, the header has 5"), "{r}");
 }
@@ -328,7 +381,9 @@ fn csv_non_utf8() {
 
 #[test]
 fn csv_random_bytes() {
-    let b: Vec<u8> = (0..2000u32).map(|i| (i.wrapping_mul(2654435761) >> 13) as u8).collect();
+    let b: Vec<u8> = (0..2000u32)
+        .map(|i| (i.wrapping_mul(2654435761) >> 13) as u8)
+        .collect();
     let (p, _) = parse_err(csv_parse(&b), "bad.csv");
     assert!(matches!(p, Position::Line { .. }));
 }
@@ -338,8 +393,13 @@ fn csv_errors_through_load_samples() {
     let dir = tempfile::tempdir().unwrap();
     let f = dir.path().join("broken.csv");
     std::fs::write(&f, csv_with_row("0.1,0,0.2,abc,0.5")).unwrap();
-    let e = load_samples(&f, &LoadOptions::default()).unwrap_err().to_string();
-    assert!(e.contains("broken.csv, line 3, column phi_v: `abc` is not a number"), "{e}");
+    let e = load_samples(&f, &LoadOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("broken.csv, line 3, column phi_v: `abc` is not a number"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -355,6 +415,28 @@ fn csv_large_parallel_error_line_is_exact() {
     }
     let (p, _) = parse_err(csv_parse(t.as_bytes()), "bad.csv");
     assert_eq!(line_col(&p), (123_456 + 2, Some("value")));
+}
+
+#[test]
+fn csv_large_parallel_spectral_grouping_error_line_is_exact() {
+    // Two wavelengths per direction pair; row 150 001 breaks the grouping.
+    let mut t = String::from("theta_i,phi_i,theta_v,phi_v,lambda_nm,value\n");
+    for k in 0..200_000 {
+        let lambda = if k % 2 == 0 { 450 } else { 650 };
+        let lambda = if k == 150_001 { 700 } else { lambda };
+        t.push_str(&format!("0.{},0,0.2,3.1,{lambda},0.5\n", k / 2 % 9 + 1));
+    }
+    let (p, r) = parse_err(csv_parse(t.as_bytes()), "bad.csv");
+    assert_eq!(line_col(&p), (150_001 + 2, Some("lambda_nm")));
+    assert!(r.contains("expects 650 nm"), "{r}");
+    // Without the break it reads as 100 000 spectral pairs.
+    let ok = t.replace("3.1,700,", "3.1,650,");
+    let s = csv_parse(ok.as_bytes()).unwrap();
+    assert_eq!(s.len(), 100_000);
+    assert_eq!(
+        s.channels(),
+        &brdfkit::Channels::Spectral(vec![450.0, 650.0])
+    );
 }
 
 // ---------------------------------------------------------------- ASTM
@@ -382,7 +464,10 @@ fn astm_shorter_than_num_points() {
     let t = astm_text(3, &[ROW, ROW]);
     let (p, r) = parse_err(astm_parse(t.as_bytes()), "bad.astm");
     assert_eq!(line_col(&p).0, 9);
-    assert!(r.contains("ends after 2 data rows") && r.contains("NUM_POINTS (line 4) says 3"), "{r}");
+    assert!(
+        r.contains("ends after 2 data rows") && r.contains("NUM_POINTS (line 4) says 3"),
+        "{r}"
+    );
 }
 
 #[test]
@@ -478,7 +563,9 @@ fn astm_empty_file() {
 
 #[test]
 fn astm_random_bytes() {
-    let b: Vec<u8> = (0..2000u32).map(|i| (i.wrapping_mul(2246822519) >> 11) as u8).collect();
+    let b: Vec<u8> = (0..2000u32)
+        .map(|i| (i.wrapping_mul(2246822519) >> 11) as u8)
+        .collect();
     let (p, _) = parse_err(astm_parse(&b), "bad.astm");
     assert!(matches!(p, Position::Line { .. }));
 }
@@ -488,8 +575,13 @@ fn astm_errors_through_load_samples() {
     let dir = tempfile::tempdir().unwrap();
     let f: PathBuf = dir.path().join("short.astm");
     std::fs::write(&f, astm_text(5, &[ROW])).unwrap();
-    let e = load_samples(&f, &LoadOptions::default()).unwrap_err().to_string();
-    assert!(e.contains("short.astm, line 8") && e.contains("NUM_POINTS"), "{e}");
+    let e = load_samples(&f, &LoadOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("short.astm, line 8") && e.contains("NUM_POINTS"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -521,7 +613,10 @@ fn exr_broken_files() {
     let small = dir.path().join("small.exr");
     exr::prelude::write_rgb_file(&small, 4, 4, |_, _| (0.5f32, 0.5f32, 0.5f32)).unwrap();
     let e = read_merl_exr(&small).unwrap_err().to_string();
-    assert!(e.contains("small.exr") && e.contains("4×4") && e.contains("180×8100"), "{e}");
+    assert!(
+        e.contains("small.exr") && e.contains("4×4") && e.contains("180×8100"),
+        "{e}"
+    );
 }
 
 // ---------------------------------------------------------------- properties
@@ -531,7 +626,14 @@ fn merl_like() -> impl Strategy<Value = Vec<u8>> {
         proptest::collection::vec(any::<u8>(), 0..64),
         // A header from a few interesting dims, then a little data.
         (
-            prop_oneof![Just(90i32), Just(180), Just(-1), Just(0), Just(i32::MAX), any::<i32>()],
+            prop_oneof![
+                Just(90i32),
+                Just(180),
+                Just(-1),
+                Just(0),
+                Just(i32::MAX),
+                any::<i32>()
+            ],
             prop_oneof![Just(90i32), Just(0), any::<i32>()],
             prop_oneof![Just(180i32), Just(1), any::<i32>()],
             proptest::collection::vec(any::<u8>(), 0..128),

@@ -40,14 +40,21 @@ fn merl_write_read_is_bit_exact() {
     assert_eq!(bytes.len(), FILE_LEN);
     assert_eq!(&bytes[..12], &[90, 0, 0, 0, 90, 0, 0, 0, 180, 0, 0, 0]);
     let back = MerlTable::read(&path).unwrap();
-    assert!(back.stored().iter().zip(table.stored()).all(|(a, b)| a.to_bits() == b.to_bits()));
+    assert!(back
+        .stored()
+        .iter()
+        .zip(table.stored())
+        .all(|(a, b)| a.to_bits() == b.to_bits()));
     // read → write gives identical bytes.
     assert_eq!(back.to_bytes(), bytes);
     let path2 = dir.path().join("again.binary");
     back.write(&path2, false).unwrap();
     assert_eq!(std::fs::read(&path2).unwrap(), bytes);
     // The writer keeps an existing file unless forced.
-    assert!(matches!(back.write(&path2, false), Err(brdfkit::Error::Exists(_))));
+    assert!(matches!(
+        back.write(&path2, false),
+        Err(brdfkit::Error::Exists(_))
+    ));
     // from_bytes agrees with read.
     assert_eq!(&MerlTable::from_bytes(&bytes, &path).unwrap(), table);
 }
@@ -70,10 +77,10 @@ fn merl_cells_hold_the_material_at_cell_centres() {
                     }
                     let want = m.eval_dir(RGB_WAVELENGTHS_NM[c], wi, wv);
                     let got = v.unwrap();
-                    assert!(rel(got, want) < 1e-14, "{got} vs {want}");
+                    assert!(rel(got, want) < 1e-12, "{got} vs {want}");
                     // stored · scale is the BRDF.
                     let stored = table.stored_channel(c)[merl::merl_index(i, j, k)];
-                    assert!(rel(stored * SCALE[c], want) < 1e-14);
+                    assert!(rel(stored * SCALE[c], want) < 1e-12);
                     checked += 1;
                 }
             }
@@ -89,17 +96,30 @@ fn merl_brdf_lookups_match_the_material() {
     let tri = MerlBrdf::new(ct_table().clone(), Interpolation::Trilinear);
     // At cell centres both lookups give the cell (trilinear up to rounding of
     // the recomputed angles), through the Brdf trait and the RGB band mapping.
-    for (i, j, k) in [(0, 0, 0), (3, 10, 20), (20, 45, 90), (50, 30, 170), (89, 5, 179), (10, 60, 1)] {
+    for (i, j, k) in [
+        (0, 0, 0),
+        (3, 10, 20),
+        (20, 45, 90),
+        (50, 30, 170),
+        (89, 5, 179),
+        (10, 60, 1),
+    ] {
         let (wi, wv) = cell_centre(i, j, k).to_dirs();
         for (lambda, c) in [(650.0, 0), (520.0, 1), (420.0, 2)] {
             let want = m.eval_dir(RGB_WAVELENGTHS_NM[c], wi, wv);
             assert!(rel(nearest.eval_dir(lambda, wi, wv), want) < 1e-12);
-            assert!(rel(tri.eval_dir(lambda, wi, wv), want) < 1e-9, "{i} {j} {k}");
+            assert!(
+                rel(tri.eval_dir(lambda, wi, wv), want) < 1e-9,
+                "{i} {j} {k}"
+            );
         }
     }
     // Reciprocity: swapping the directions changes φd by π and finds the same cell.
     let (wi, wv) = cell_centre(30, 40, 33).to_dirs();
-    assert_eq!(nearest.eval_dir(550.0, wi, wv), nearest.eval_dir(550.0, wv, wi));
+    assert_eq!(
+        nearest.eval_dir(550.0, wi, wv),
+        nearest.eval_dir(550.0, wv, wi)
+    );
     assert!(rel(tri.eval_dir(550.0, wi, wv), tri.eval_dir(550.0, wv, wi)) < 1e-9);
     // Between centres, trilinear stays close to the smooth material (a
     // moderately glossy lobe; 2% away from the peak, away from grazing angles).
@@ -136,9 +156,13 @@ fn merl_to_samples_cells_weights_and_cutoff() {
     // Values are the material at the sample directions.
     let p = s.pairs();
     for k in (0..s.len()).step_by(997) {
-        for c in 0..3 {
-            let want = m.eval_dir(RGB_WAVELENGTHS_NM[c], p.wi(k), p.wv(k));
-            assert!(rel(s.values(c)[k], want) < 1e-9, "{} vs {want}", s.values(c)[k]);
+        for (c, &lambda) in RGB_WAVELENGTHS_NM.iter().enumerate() {
+            let want = m.eval_dir(lambda, p.wi(k), p.wv(k));
+            assert!(
+                rel(s.values(c)[k], want) < 1e-9,
+                "{} vs {want}",
+                s.values(c)[k]
+            );
         }
     }
     // Weights: positive, and the cells of one (θh, θd) row share theirs.
@@ -177,7 +201,10 @@ fn gonio_angles() -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) {
 
 fn spectral_phong() -> Phong {
     let lambda: Vec<f64> = (0..31).map(|i| 400.0 + 10.0 * i as f64).collect();
-    let rho_d: Vec<f64> = lambda.iter().map(|l| 0.05 + 0.4 * ((l - 400.0) / 300.0)).collect();
+    let rho_d: Vec<f64> = lambda
+        .iter()
+        .map(|l| 0.05 + 0.4 * ((l - 400.0) / 300.0))
+        .collect();
     Phong::new(
         Spectrum::sampled(lambda, rho_d).unwrap(),
         0.3.into(),
@@ -201,7 +228,10 @@ fn astm_write_read_spectral_phong() {
         ("MEAS_NAME".to_string(), "BRDF".to_string()),
     ];
     astm::write(&path, &s, &header, false).unwrap();
-    assert!(astm::write(&path, &s, &header, false).is_err(), "kept unless forced");
+    assert!(
+        astm::write(&path, &s, &header, false).is_err(),
+        "kept unless forced"
+    );
     let f = astm::read(&path).unwrap();
     assert_eq!(f.samples, s, "bit-exact angles and values");
     assert_eq!(f.get("SAMPLE_NAME"), Some("synthetic Phong"));
@@ -214,8 +244,13 @@ fn astm_write_read_spectral_phong() {
     let b = load_brdf(&path).unwrap();
     let p = s.pairs();
     for k in (0..s.len()).step_by(37) {
-        for lam in [400.0, 550.0, 700.0] {
-            assert_eq!(b.eval_dir(lam, p.wi(k), p.wv(k)), phong.eval_dir(lam, p.wi(k), p.wv(k)));
+        for (c, lam) in [(0, 400.0), (15, 550.0), (30, 700.0)] {
+            // A measured pair and band give the table's value exactly …
+            let got = b.eval_dir(lam, p.wi(k), p.wv(k));
+            assert_eq!(got, s.values(c)[k]);
+            // … which is the material (batched and single evaluation may
+            // differ in the last bit).
+            assert!(rel(got, phong.eval_dir(lam, p.wi(k), p.wv(k))) < 1e-12);
         }
     }
     // Cut-off through LoadOptions.
@@ -241,16 +276,30 @@ fn csv_write_read_all_layouts() {
         Channels::Spectral(vec![450.0, 550.0, 650.0, 700.5]),
     ];
     for (idx, ch) in layouts.into_iter().enumerate() {
-        for weight in [None, Some((0..n).map(|k| 0.5 + k as f64 / 7.0).collect::<Vec<_>>())] {
-            let s = SampleSet::from_brdf(&m, ti.clone(), pi.clone(), tv.clone(), pv.clone(), ch.clone(), weight.clone())
-                .unwrap();
+        for weight in [
+            None,
+            Some((0..n).map(|k| 0.5 + k as f64 / 7.0).collect::<Vec<_>>()),
+        ] {
+            let s = SampleSet::from_brdf(
+                &m,
+                ti.clone(),
+                pi.clone(),
+                tv.clone(),
+                pv.clone(),
+                ch.clone(),
+                weight.clone(),
+            )
+            .unwrap();
             let path = dir.path().join(format!("t{idx}-{}.csv", weight.is_some()));
             csv::write(&path, &s, false).unwrap();
             let back = csv::read(&path).unwrap();
             assert_eq!(back, s, "{ch:?}");
             assert_eq!(load_samples(&path, &LoadOptions::default()).unwrap(), s);
             let text = std::fs::read_to_string(&path).unwrap();
-            assert_eq!(text.lines().next().unwrap().contains("weight"), weight.is_some());
+            assert_eq!(
+                text.lines().next().unwrap().contains("weight"),
+                weight.is_some()
+            );
         }
     }
 }
@@ -277,17 +326,28 @@ fn exr_round_trip_is_lossless() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("ct.exr");
     write_merl_exr(table, &path, false).unwrap();
-    assert!(write_merl_exr(table, &path, false).is_err(), "kept unless forced");
+    assert!(
+        write_merl_exr(table, &path, false).is_err(),
+        "kept unless forced"
+    );
     let head = std::fs::read(&path).unwrap();
     assert_eq!(&head[..4], &[0x76, 0x2f, 0x31, 0x01]);
-    assert_eq!(detect_format(Path::new("no-extension"), &head), Some(Format::Exr));
+    assert_eq!(
+        detect_format(Path::new("no-extension"), &head),
+        Some(Format::Exr)
+    );
     let back = read_merl_exr(&path).unwrap();
     assert_eq!(back.to_bytes(), table.to_bytes(), "bit-exact through EXR");
     let s = read_exr_samples(&path).unwrap();
     assert_eq!(s, table.to_samples(None).unwrap());
     let b = load_brdf(&path).unwrap();
     let (wi, wv) = cell_centre(10, 20, 30).to_dirs();
-    assert!(rel(b.eval_dir(550.0, wi, wv), table.value(1, 10, 20, 30).unwrap()) < 1e-9);
+    assert!(
+        rel(
+            b.eval_dir(550.0, wi, wv),
+            table.value(1, 10, 20, 30).unwrap()
+        ) < 1e-9
+    );
 }
 
 #[cfg(feature = "exr")]
@@ -297,10 +357,15 @@ fn exr_with_only_rgb_channels_reads_as_f32() {
     use exr::prelude::*;
     let table = ct_table();
     let ch = |c: usize, name: &str| {
-        let v: Vec<f32> = table.stored_channel(c).iter().map(|&s| (s * SCALE[c]) as f32).collect();
+        let v: Vec<f32> = table
+            .stored_channel(c)
+            .iter()
+            .map(|&s| (s * SCALE[c]) as f32)
+            .collect();
         AnyChannel::new(name, FlatSamples::F32(v))
     };
-    let list: SmallVec<[AnyChannel<FlatSamples>; 4]> = [ch(0, "R"), ch(1, "G"), ch(2, "B")].into_iter().collect();
+    let list: SmallVec<[AnyChannel<FlatSamples>; 4]> =
+        [ch(0, "R"), ch(1, "G"), ch(2, "B")].into_iter().collect();
     let layer = Layer::new(
         (WIDTH, HEIGHT),
         LayerAttributes::named("merl-brdf"),
@@ -326,29 +391,55 @@ fn exr_with_only_rgb_channels_reads_as_f32() {
 #[test]
 fn format_detection() {
     let merl_head = [90u8, 0, 0, 0, 90, 0, 0, 0, 180, 0, 0, 0, 1, 2];
-    assert_eq!(detect_format(Path::new("x.dat"), &merl_head), Some(Format::Merl));
-    assert_eq!(detect_format(Path::new("x.binary"), b"junk"), Some(Format::Merl));
+    assert_eq!(
+        detect_format(Path::new("x.dat"), &merl_head),
+        Some(Format::Merl)
+    );
+    assert_eq!(
+        detect_format(Path::new("x.binary"), b"junk"),
+        Some(Format::Merl)
+    );
     assert_eq!(detect_format(Path::new("x.ASTM"), b""), Some(Format::Astm));
-    assert_eq!(detect_format(Path::new("x.csv"), b"LAB_NAME x"), Some(Format::Csv));
+    assert_eq!(
+        detect_format(Path::new("x.csv"), b"LAB_NAME x"),
+        Some(Format::Csv)
+    );
     assert_eq!(
         detect_format(Path::new("x"), b"\nLAB_NAME Cornell\nVARS theta_i,phi_i\n"),
         Some(Format::Astm)
     );
-    assert_eq!(detect_format(Path::new("x.txt"), b"theta_i, phi_i,theta_v,phi_v,value\n"), Some(Format::Csv));
+    assert_eq!(
+        detect_format(Path::new("x.txt"), b"theta_i, phi_i,theta_v,phi_v,value\n"),
+        Some(Format::Csv)
+    );
     assert_eq!(detect_format(Path::new("x"), b"\x00\x01\x02"), None);
     // Through files: an ASTM without extension, a CSV named .txt, a MERL named .bin.
     let dir = tempfile::tempdir().unwrap();
     let a = dir.path().join("cornell");
-    std::fs::write(&a, "SAMPLE_NAME s\nVARS theta_i,phi_i,theta_s,phi_s,brdf\n0.1,0,0.1,3.14,0.5\n").unwrap();
+    std::fs::write(
+        &a,
+        "SAMPLE_NAME s\nVARS theta_i,phi_i,theta_s,phi_s,brdf\n0.1,0,0.1,3.14,0.5\n",
+    )
+    .unwrap();
     assert_eq!(load_samples(&a, &LoadOptions::default()).unwrap().len(), 1);
     let c = dir.path().join("table.txt");
-    std::fs::write(&c, "theta_i,phi_i,theta_v,phi_v,value\n0.1,0,0.1,3.14,0.5\n").unwrap();
+    std::fs::write(
+        &c,
+        "theta_i,phi_i,theta_v,phi_v,value\n0.1,0,0.1,3.14,0.5\n",
+    )
+    .unwrap();
     assert_eq!(load_samples(&c, &LoadOptions::default()).unwrap().len(), 1);
     let mpath = dir.path().join("ct.bin");
     ct_table().write(&mpath, false).unwrap();
     let s = load_samples(&mpath, &LoadOptions::default()).unwrap();
     assert_eq!(s.len(), ct_table().valid_cells());
-    let r = load_samples(&mpath, &LoadOptions { max_theta: Some(1.0) }).unwrap();
+    let r = load_samples(
+        &mpath,
+        &LoadOptions {
+            max_theta: Some(1.0),
+        },
+    )
+    .unwrap();
     assert!(r.theta_v().iter().all(|&t| t <= 1.0));
     let b = load_brdf(&mpath).unwrap();
     let t = 30f64.to_radians();

@@ -40,7 +40,7 @@
 //! invalid UTF-8.
 //!
 //! # Writer
-//! [`write`] / [`write_to`] write the given header keys, then `NUM_POINTS` and
+//! [`write()`] / [`write_to`] write the given header keys, then `NUM_POINTS` and
 //! `VARS theta_i,phi_i,theta_s,phi_s,…` (radians; `<λ>nm` / `BRDF` / `r,g,b`),
 //! a blank line and the rows in shortest round-trip number form, so reading the
 //! file back gives the same angles and values bit for bit. ASTM has no weight
@@ -160,7 +160,12 @@ fn parse_vars(value: &str, line: usize, path: &Path) -> Result<Columns> {
             ));
         };
         if vars.contains(&var) {
-            return Err(line_error(path, line, Some(name), format!("VARS names `{name}` twice")));
+            return Err(line_error(
+                path,
+                line,
+                Some(name),
+                format!("VARS names `{name}` twice"),
+            ));
         }
         kinds.push(match var {
             Var::ThetaI | Var::ThetaS => Kind::Theta { deg },
@@ -179,9 +184,10 @@ fn parse_vars(value: &str, line: usize, path: &Path) -> Result<Columns> {
     .into_iter()
     .enumerate()
     {
-        angles[slot] = vars.iter().position(|&v| v == want).ok_or_else(|| {
-            line_error(path, line, Some(label), format!("VARS lacks `{label}`"))
-        })?;
+        angles[slot] = vars
+            .iter()
+            .position(|&v| v == want)
+            .ok_or_else(|| line_error(path, line, Some(label), format!("VARS lacks `{label}`")))?;
     }
     let spectral: Vec<(usize, f64)> = vars
         .iter()
@@ -195,8 +201,9 @@ fn parse_vars(value: &str, line: usize, path: &Path) -> Result<Columns> {
     let rgb: Vec<Option<usize>> = (0..3)
         .map(|c| vars.iter().position(|&v| v == Var::Rgb(c)))
         .collect();
-    let kinds_present =
-        usize::from(!spectral.is_empty()) + usize::from(!mono.is_empty()) + usize::from(rgb.iter().any(Option::is_some));
+    let kinds_present = usize::from(!spectral.is_empty())
+        + usize::from(!mono.is_empty())
+        + usize::from(rgb.iter().any(Option::is_some));
     if kinds_present == 0 {
         return Err(line_error(
             path,
@@ -223,14 +230,22 @@ fn parse_vars(value: &str, line: usize, path: &Path) -> Result<Columns> {
                 "the wavelength columns of VARS must be strictly increasing",
             ));
         }
-        (spectral.iter().map(|&(i, _)| i).collect(), Channels::Spectral(l))
+        (
+            spectral.iter().map(|&(i, _)| i).collect(),
+            Channels::Spectral(l),
+        )
     } else if !mono.is_empty() {
         (mono, Channels::Mono)
     } else {
         let mut idx = Vec::with_capacity(3);
         for (c, name) in rgb.iter().zip(["r", "g", "b"]) {
             idx.push(c.ok_or_else(|| {
-                line_error(path, line, Some(name), format!("VARS lacks `{name}` (RGB needs r, g, b)"))
+                line_error(
+                    path,
+                    line,
+                    Some(name),
+                    format!("VARS lacks `{name}` (RGB needs r, g, b)"),
+                )
             })?);
         }
         (idx, Channels::Rgb)
@@ -295,17 +310,30 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<AstmFile> {
                     path,
                     line_no,
                     None,
-                    format!("expected a `KEY value` header line or a data row, found `{}`", quote(t)),
+                    format!(
+                        "expected a `KEY value` header line or a data row, found `{}`",
+                        quote(t)
+                    ),
                 ));
             }
             if key.eq_ignore_ascii_case("VARS") {
                 if cols.is_some() {
-                    return Err(line_error(path, line_no, Some("VARS"), "a second VARS line"));
+                    return Err(line_error(
+                        path,
+                        line_no,
+                        Some("VARS"),
+                        "a second VARS line",
+                    ));
                 }
                 cols = Some(parse_vars(value, line_no, path)?);
             } else if key.eq_ignore_ascii_case("NUM_POINTS") {
                 if num_points.is_some() {
-                    return Err(line_error(path, line_no, Some("NUM_POINTS"), "a second NUM_POINTS line"));
+                    return Err(line_error(
+                        path,
+                        line_no,
+                        Some("NUM_POINTS"),
+                        "a second NUM_POINTS line",
+                    ));
                 }
                 let n = value.parse::<usize>().map_err(|_| {
                     line_error(
@@ -321,7 +349,12 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<AstmFile> {
             continue;
         }
         let Some(c) = cols.as_ref() else {
-            return Err(line_error(path, line_no, None, "a data row before the VARS line"));
+            return Err(line_error(
+                path,
+                line_no,
+                None,
+                "a data row before the VARS line",
+            ));
         };
         if !in_data {
             in_data = true;
@@ -358,7 +391,10 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<AstmFile> {
                 path,
                 last_line,
                 None,
-                format!("the file ends after {rows} data rows but NUM_POINTS (line {nl}) says {n}"),
+                format!(
+                    "the file ends after {rows} data row{} but NUM_POINTS (line {nl}) says {n}",
+                    if rows == 1 { "" } else { "s" }
+                ),
             ));
         }
     }
@@ -389,7 +425,8 @@ fn parse_row(t: &str, c: &Columns, data: &mut [Vec<f64>], line: usize, path: &Pa
                 format!("more than the {n} fields that VARS names"),
             ));
         }
-        let v = parse_cell(field, c.kinds[k]).map_err(|r| line_error(path, line, Some(&c.names[k]), r))?;
+        let v = parse_cell(field, c.kinds[k])
+            .map_err(|r| line_error(path, line, Some(&c.names[k]), r))?;
         data[k].push(v);
         Ok(())
     };
@@ -433,7 +470,11 @@ pub fn read(path: &Path) -> Result<AstmFile> {
 /// start with a letter or `_`, a value contains a line break, or a spectral
 /// table's wavelengths are not strictly increasing; [`Error::Io`] on a write
 /// failure.
-pub fn write_to<W: Write>(w: &mut W, samples: &SampleSet, header: &[(String, String)]) -> Result<()> {
+pub fn write_to<W: Write>(
+    w: &mut W,
+    samples: &SampleSet,
+    header: &[(String, String)],
+) -> Result<()> {
     write_impl(w, samples, header, Path::new("<output>"))
 }
 
@@ -457,7 +498,9 @@ fn write_impl<W: Write>(
             )));
         }
         if v.contains(['\n', '\r']) {
-            return Err(Error::Data(format!("ASTM header value of `{k}` contains a line break")));
+            return Err(Error::Data(format!(
+                "ASTM header value of `{k}` contains a line break"
+            )));
         }
         out.push_str(k);
         if !v.is_empty() {
@@ -466,7 +509,10 @@ fn write_impl<W: Write>(
         }
         out.push('\n');
     }
-    out.push_str(&format!("NUM_POINTS {}\nVARS theta_i,phi_i,theta_s,phi_s", s.len()));
+    out.push_str(&format!(
+        "NUM_POINTS {}\nVARS theta_i,phi_i,theta_s,phi_s",
+        s.len()
+    ));
     match s.channels() {
         Channels::Mono => out.push_str(",BRDF"),
         Channels::Rgb => out.push_str(",r,g,b"),
@@ -514,7 +560,12 @@ fn write_impl<W: Write>(
 ///
 /// # Errors
 /// [`Error::Exists`], [`Error::Io`], or as [`write_to`].
-pub fn write(path: &Path, samples: &SampleSet, header: &[(String, String)], force: bool) -> Result<()> {
+pub fn write(
+    path: &Path,
+    samples: &SampleSet,
+    header: &[(String, String)],
+    force: bool,
+) -> Result<()> {
     crate::io::write_new_file(path, force, |w| write_impl(w, samples, header, path))
 }
 

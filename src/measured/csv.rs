@@ -25,7 +25,7 @@
 //! where the direction changes or λ stops increasing); every further group must
 //! be |L| rows of one direction pair with exactly the wavelengths L (and, with a
 //! `weight` column, one weight). The same pair may occur in several groups
-//! (duplicated measurements). This is what [`write`] writes for spectral tables.
+//! (duplicated measurements). This is what [`write()`] writes for spectral tables.
 //!
 //! # Errors
 //! Every problem is an [`Error::Parse`] naming the file, the 1-based line and
@@ -238,7 +238,11 @@ fn parse_rows(body: &str, h: &Header, with_lines: bool) -> std::result::Result<C
                 break e; // a blank line
             }
             if k == n {
-                let rest = b[e..].iter().take_while(|&&c| c != b'\n').filter(|&&c| c == b',').count();
+                let rest = b[e..]
+                    .iter()
+                    .take_while(|&&c| c != b'\n')
+                    .filter(|&&c| c == b',')
+                    .count();
                 return Err(RowError {
                     rel_line,
                     column: None,
@@ -285,9 +289,16 @@ fn parse_rows(body: &str, h: &Header, with_lines: bool) -> std::result::Result<C
 
 /// Parses all data lines, on rayon's pool with the `parallel` feature;
 /// `first_line` is the 1-based line number of the first body line.
-fn parse_body(body: &str, first_line: usize, h: &Header, with_lines: bool, path: &Path) -> Result<Chunk> {
-    let to_error =
-        |offset: usize, e: RowError| line_error(path, offset + e.rel_line, e.column.as_deref(), e.reason);
+fn parse_body(
+    body: &str,
+    first_line: usize,
+    h: &Header,
+    with_lines: bool,
+    path: &Path,
+) -> Result<Chunk> {
+    let to_error = |offset: usize, e: RowError| {
+        line_error(path, offset + e.rel_line, e.column.as_deref(), e.reason)
+    };
     #[cfg(feature = "parallel")]
     {
         use rayon::prelude::*;
@@ -304,7 +315,10 @@ fn parse_body(body: &str, first_line: usize, h: &Header, with_lines: bool, path:
                 lines: Vec::new(),
                 newlines: 0,
             };
-            let total: usize = parsed.iter().map(|r| r.as_ref().map_or(0, |c| c.cols[0].len())).sum();
+            let total: usize = parsed
+                .iter()
+                .map(|r| r.as_ref().map_or(0, |c| c.cols[0].len()))
+                .sum();
             for c in &mut out.cols {
                 c.reserve_exact(total);
             }
@@ -315,7 +329,8 @@ fn parse_body(body: &str, first_line: usize, h: &Header, with_lines: bool, path:
                 for (dst, src) in out.cols.iter_mut().zip(chunk.cols) {
                     dst.extend_from_slice(&src);
                 }
-                out.lines.extend(chunk.lines.iter().map(|l| l + offset - first_line));
+                out.lines
+                    .extend(chunk.lines.iter().map(|l| l + offset - first_line));
                 offset += newlines;
                 out.newlines += newlines;
             }
@@ -383,14 +398,17 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<SampleSet> {
     let mut chunk = parse_body(body, 2, &h, lambda.is_some(), path)?;
     let rows = chunk.cols[0].len();
     if rows == 0 {
-        let end = 2 + body.matches('\n').count();
+        let end = 2 + chunk.newlines;
         return Err(line_error(path, end, None, "no data rows after the header"));
     }
     let mut take = |role: Role| h.col(role).map(|c| std::mem::take(&mut chunk.cols[c]));
     // parse_header checked that all four angles are present.
-    let (Some(ti), Some(pi), Some(tv), Some(pv)) =
-        (take(Role::ThetaI), take(Role::PhiI), take(Role::ThetaV), take(Role::PhiV))
-    else {
+    let (Some(ti), Some(pi), Some(tv), Some(pv)) = (
+        take(Role::ThetaI),
+        take(Role::PhiI),
+        take(Role::ThetaV),
+        take(Role::PhiV),
+    ) else {
         return Err(Error::Data("internal: angle columns missing".into()));
     };
     let weight = take(Role::Weight);
@@ -421,7 +439,8 @@ fn group_spectral(
     path: &Path,
 ) -> Result<SampleSet> {
     let n = ti.len();
-    let same_dir = |a: usize, b: usize| ti[a] == ti[b] && pi[a] == pi[b] && tv[a] == tv[b] && pv[a] == pv[b];
+    let same_dir =
+        |a: usize, b: usize| ti[a] == ti[b] && pi[a] == pi[b] && tv[a] == tv[b] && pv[a] == pv[b];
     let mut m = 1;
     while m < n && same_dir(0, m) && lam[m] > lam[m - 1] {
         m += 1;
@@ -649,10 +668,19 @@ mod tests {
             (Channels::Spectral(vec![400.0, 550.5, 700.0]), 3),
         ] {
             for w in [None, Some(vec![0.5, 1.0, 2.0])] {
-                let vals: Vec<Vec<f64>> =
-                    (0..nc).map(|c| vec![0.1 * c as f64, 1.0 / 3.0, 1e-300]).collect();
-                let s = SampleSet::new(ti.clone(), pi.clone(), tv.clone(), pv.clone(), ch.clone(), vals, w)
-                    .unwrap();
+                let vals: Vec<Vec<f64>> = (0..nc)
+                    .map(|c| vec![0.1 * c as f64, 1.0 / 3.0, 1e-300])
+                    .collect();
+                let s = SampleSet::new(
+                    ti.clone(),
+                    pi.clone(),
+                    tv.clone(),
+                    pv.clone(),
+                    ch.clone(),
+                    vals,
+                    w,
+                )
+                .unwrap();
                 let mut out = Vec::new();
                 write_to(&mut out, &s).unwrap();
                 let back = parse(&out, p()).unwrap();

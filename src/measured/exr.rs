@@ -73,12 +73,25 @@ pub fn write_merl_exr(table: &MerlTable, path: &Path, force: bool) -> Result<()>
     })
 }
 
-/// Reads an EXR in the layout of the module docs as a [`MerlTable`].
+/// Reads an EXR in the layout of the module docs as a [`MerlTable`]. The
+/// layer size is checked from the file's headers before pixels are read.
 ///
 /// # Errors
 /// [`Error::Io`]; [`Error::Parse`] when the file is not an EXR, its first
 /// layer is not 180 × 8100, or it lacks the channels, or a value is not finite.
 pub fn read_merl_exr(path: &Path) -> Result<MerlTable> {
+    // Check the layer size from the headers before any pixel is allocated.
+    let meta = MetaData::read_from_file(path, false).map_err(|e| exr_error(path, e))?;
+    if let Some(h) = meta.headers.iter().find(|h| !h.deep) {
+        let (w, hh) = (h.layer_size.width(), h.layer_size.height());
+        if (w, hh) != (WIDTH, HEIGHT) {
+            return Err(Error::parse(
+                path,
+                Position::None,
+                format!("EXR is {w}×{hh}: a tabulated (MERL-layout) BRDF is {WIDTH}×{HEIGHT}"),
+            ));
+        }
+    }
     let image = read()
         .no_deep_data()
         .largest_resolution_level()
@@ -97,12 +110,21 @@ pub fn read_merl_exr(path: &Path) -> Result<MerlTable> {
         ));
     }
     let list = &layer.channel_data.list;
-    let find = |name: &str| list.iter().find(|c| c.name.eq(name)).map(|c| &c.sample_data);
+    let find = |name: &str| {
+        list.iter()
+            .find(|c| c.name.eq(name))
+            .map(|c| &c.sample_data)
+    };
     let mut stored = Vec::with_capacity(3 * CELLS);
-    let lossless = BITS.iter().flatten().all(|n| matches!(find(n), Some(FlatSamples::U32(_))));
+    let lossless = BITS
+        .iter()
+        .flatten()
+        .all(|n| matches!(find(n), Some(FlatSamples::U32(_))));
     for c in 0..3 {
         if lossless {
-            if let (Some(FlatSamples::U32(hi)), Some(FlatSamples::U32(lo))) = (find(BITS[c][0]), find(BITS[c][1])) {
+            if let (Some(FlatSamples::U32(hi)), Some(FlatSamples::U32(lo))) =
+                (find(BITS[c][0]), find(BITS[c][1]))
+            {
                 stored.extend(
                     hi.iter()
                         .zip(lo)
@@ -114,7 +136,10 @@ pub fn read_merl_exr(path: &Path) -> Result<MerlTable> {
                 return Err(Error::parse(
                     path,
                     Position::None,
-                    format!("EXR has no `{}` channel (a tabulated BRDF has R, G, B)", RGB[c]),
+                    format!(
+                        "EXR has no `{}` channel (a tabulated BRDF has R, G, B)",
+                        RGB[c]
+                    ),
                 ));
             };
             stored.extend(samples.values_as_f32().map(|v| f64::from(v) / SCALE[c]));

@@ -109,7 +109,10 @@ pub fn fold_phi_d(phi_d: f64) -> f64 {
 #[must_use]
 pub fn theta_h_index(theta_h: f64) -> usize {
     if theta_h > 0.0 {
-        clamp_index((theta_h / FRAC_PI_2).sqrt() * THETA_H_RES as f64, THETA_H_RES)
+        clamp_index(
+            (theta_h / FRAC_PI_2).sqrt() * THETA_H_RES as f64,
+            THETA_H_RES,
+        )
     } else {
         0
     }
@@ -180,9 +183,15 @@ struct Grid {
 
 impl Grid {
     fn new() -> Self {
-        let (sin_h, cos_h) = (0..THETA_H_RES).map(|i| cell_centre(i, 0, 0).theta_h.sin_cos()).unzip();
-        let (sin_d, cos_d) = (0..THETA_D_RES).map(|j| cell_centre(0, j, 0).theta_d.sin_cos()).unzip();
-        let (sin_p, cos_p) = (0..PHI_D_RES).map(|k| cell_centre(0, 0, k).phi_d.sin_cos()).unzip();
+        let (sin_h, cos_h) = (0..THETA_H_RES)
+            .map(|i| cell_centre(i, 0, 0).theta_h.sin_cos())
+            .unzip();
+        let (sin_d, cos_d) = (0..THETA_D_RES)
+            .map(|j| cell_centre(0, j, 0).theta_d.sin_cos())
+            .unzip();
+        let (sin_p, cos_p) = (0..PHI_D_RES)
+            .map(|k| cell_centre(0, 0, k).phi_d.sin_cos())
+            .unzip();
         Grid {
             sin_h,
             cos_h,
@@ -201,7 +210,11 @@ impl Grid {
     #[inline]
     fn dirs(&self, i: usize, j: usize, k: usize) -> (DVec3, DVec3) {
         let (sh, ch) = (self.sin_h[i], self.cos_h[i]);
-        let d = DVec3::new(self.sin_d[j] * self.cos_p[k], self.sin_d[j] * self.sin_p[k], self.cos_d[j]);
+        let d = DVec3::new(
+            self.sin_d[j] * self.cos_p[k],
+            self.sin_d[j] * self.sin_p[k],
+            self.cos_d[j],
+        );
         let wi = DVec3::new(ch * d.x + sh * d.z, d.y, -sh * d.x + ch * d.z);
         let h = DVec3::new(sh, 0.0, ch);
         let wv = 2.0 * wi.dot(h) * h - wi;
@@ -349,7 +362,11 @@ impl MerlTable {
     /// overflows or exceeds the data, a truncated table, trailing bytes, a NaN
     /// or ±Inf value.
     pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Self> {
-        check_header(&bytes[..bytes.len().min(HEADER_LEN)], bytes.len() as u64, path)?;
+        check_header(
+            &bytes[..bytes.len().min(HEADER_LEN)],
+            bytes.len() as u64,
+            path,
+        )?;
         Self::convert(&bytes[HEADER_LEN..], path)
     }
 
@@ -518,33 +535,65 @@ impl MerlTable {
     /// channels and whose centre has both ωi and ωv strictly above the horizon,
     /// at the cell centre (module docs), valued stored · scale, weighted by
     /// [`cell_weight`]. With `max_theta` (radians), cells with θi or θv greater
-    /// than it are dropped too (Ngan et al. 2005 used 80°).
+    /// than it (cos θ < cos max_theta) are dropped too (Ngan et al. 2005 used
+    /// 80°). Rows are in MERL index order.
     ///
     /// # Errors
     /// None for a table built by this module; the `Result` is
     /// [`SampleSet::new`]'s validation.
     pub fn to_samples(&self, max_theta: Option<f64>) -> Result<SampleSet> {
         let grid = Grid::new();
-        let max_theta = max_theta.unwrap_or(f64::INFINITY);
-        let rows = map_rows(|i| {
-            let mut cols: [Vec<f64>; 8] = Default::default();
+        // The kept cells: present, above the horizon, within the cut-off.
+        let min_z = match max_theta {
+            None => 0.0,
+            Some(t) if t >= FRAC_PI_2 => 0.0,
+            Some(t) if t >= 0.0 => t.cos(),
+            Some(_) => f64::INFINITY, // negative or NaN: nothing is within it
+        };
+        let keep = |n: usize, wi: DVec3, wv: DVec3| {
+            !self.missing(n) && wi.z > 0.0 && wv.z > 0.0 && wi.z >= min_z && wv.z >= min_z
+        };
+        // Pass 1: how many cells each θh row keeps.
+        let counts = map_rows(|i| {
+            let mut c = 0usize;
+            for j in 0..THETA_D_RES {
+                for k in 0..PHI_D_RES {
+                    let (wi, wv) = grid.dirs(i, j, k);
+                    c += usize::from(keep(merl_index(i, j, k), wi, wv));
+                }
+            }
+            c
+        });
+        let total: usize = counts.iter().sum();
+        // Pass 2: fill each row's slice of the eight output columns in place.
+        let mut cols: [Vec<f64>; 8] = std::array::from_fn(|_| vec![0.0; total]);
+        let mut slices: Vec<[&mut [f64]; 8]> = Vec::with_capacity(THETA_H_RES);
+        {
+            let mut rest: [&mut [f64]; 8] = {
+                let [a, b, c, d, e, f, g, h] = &mut cols;
+                [a, b, c, d, e, f, g, h].map(|v| v.as_mut_slice())
+            };
+            for &n in &counts {
+                let (head, tail): (Vec<&mut [f64]>, Vec<&mut [f64]>) =
+                    rest.into_iter().map(|s| s.split_at_mut(n)).unzip();
+                // Both vectors have 8 elements by construction.
+                slices.push(head.try_into().unwrap_or_else(|_| unreachable!()));
+                rest = tail.try_into().unwrap_or_else(|_| unreachable!());
+            }
+        }
+        let fill = |i: usize, out: &mut [&mut [f64]; 8]| {
+            let mut m = 0;
             for j in 0..THETA_D_RES {
                 let w = grid.weight(i, j);
                 for k in 0..PHI_D_RES {
                     let n = merl_index(i, j, k);
-                    if self.missing(n) {
-                        continue;
-                    }
                     let (wi, wv) = grid.dirs(i, j, k);
-                    if !(wi.z > 0.0 && wv.z > 0.0) {
+                    if !keep(n, wi, wv) {
                         continue;
                     }
                     let (ti, pi) = dir_to_spherical(wi);
                     let (tv, pv) = dir_to_spherical(wv);
-                    if ti > max_theta || tv > max_theta {
-                        continue;
-                    }
-                    for (col, v) in cols.iter_mut().zip([
+                    let row = [
                         ti,
                         pi,
                         tv,
@@ -553,23 +602,27 @@ impl MerlTable {
                         self.stored[CELLS + n] * SCALE[1],
                         self.stored[2 * CELLS + n] * SCALE[2],
                         w,
-                    ]) {
-                        col.push(v);
+                    ];
+                    for (col, v) in out.iter_mut().zip(row) {
+                        col[m] = v;
                     }
+                    m += 1;
                 }
             }
-            cols
-        });
-        let total: usize = rows.iter().map(|r| r[0].len()).sum();
-        let mut cols: [Vec<f64>; 8] = Default::default();
-        for c in &mut cols {
-            c.reserve_exact(total);
+        };
+        #[cfg(feature = "parallel")]
+        {
+            use rayon::prelude::*;
+            slices
+                .par_iter_mut()
+                .enumerate()
+                .for_each(|(i, out)| fill(i, out));
         }
-        for row in rows {
-            for (dst, src) in cols.iter_mut().zip(row) {
-                dst.extend_from_slice(&src);
-            }
+        #[cfg(not(feature = "parallel"))]
+        for (i, out) in slices.iter_mut().enumerate() {
+            fill(i, out);
         }
+        drop(slices);
         let [ti, pi, tv, pv, r, g, b, w] = cols;
         SampleSet::new(ti, pi, tv, pv, Channels::Rgb, vec![r, g, b], Some(w))
     }
@@ -634,7 +687,11 @@ impl MerlBrdf {
         let t = self.table.stored_channel(c);
         match self.interpolation {
             Interpolation::Nearest => {
-                let s = t[merl_index(theta_h_index(theta_h), theta_d_index(theta_d), phi_d_index(phi_d))];
+                let s = t[merl_index(
+                    theta_h_index(theta_h),
+                    theta_d_index(theta_d),
+                    phi_d_index(phi_d),
+                )];
                 if s >= 0.0 {
                     s * SCALE[c]
                 } else {
@@ -717,11 +774,18 @@ mod tests {
 
     #[test]
     fn grid_dirs_are_to_dirs() {
+        // Bit for bit, for every cell.
         let g = Grid::new();
-        for (i, j, k) in [(0, 0, 0), (5, 40, 100), (89, 89, 179), (45, 3, 90)] {
-            let (a, b) = g.dirs(i, j, k);
-            let (c, d) = cell_centre(i, j, k).to_dirs();
-            assert_eq!((a, b), (c, d));
+        for i in 0..THETA_H_RES {
+            for j in 0..THETA_D_RES {
+                for k in 0..PHI_D_RES {
+                    assert_eq!(
+                        g.dirs(i, j, k),
+                        cell_centre(i, j, k).to_dirs(),
+                        "{i} {j} {k}"
+                    );
+                }
+            }
         }
     }
 

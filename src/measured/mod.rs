@@ -81,7 +81,10 @@ pub fn detect_format(path: &Path, head: &[u8]) -> Option<Format> {
     if head.starts_with(&EXR_MAGIC) {
         return Some(Format::Exr);
     }
-    let merl_dims: Vec<u8> = [90i32, 90, 180].iter().flat_map(|d| d.to_le_bytes()).collect();
+    let merl_dims: Vec<u8> = [90i32, 90, 180]
+        .iter()
+        .flat_map(|d| d.to_le_bytes())
+        .collect();
     if head.starts_with(&merl_dims) {
         return Some(Format::Merl);
     }
@@ -100,7 +103,11 @@ pub fn detect_format(path: &Path, head: &[u8]) -> Option<Format> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
     let first = text.lines().map(str::trim).find(|l| !l.is_empty())?;
     let key_start = first.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_');
-    if first.contains(',') && first.split(',').all(|f| !f.trim().contains(char::is_whitespace)) {
+    if first.contains(',')
+        && first
+            .split(',')
+            .all(|f| !f.trim().contains(char::is_whitespace))
+    {
         return Some(Format::Csv);
     }
     if key_start {
@@ -194,5 +201,8 @@ pub fn load_brdf(path: &Path) -> Result<Box<dyn Brdf>> {
             return Ok(Box::new(b));
         }
     };
-    Ok(Box::new(merl::MerlBrdf::new(table, merl::Interpolation::Trilinear)))
+    Ok(Box::new(merl::MerlBrdf::new(
+        table,
+        merl::Interpolation::Trilinear,
+    )))
 }

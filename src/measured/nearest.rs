@@ -55,7 +55,9 @@ impl NearestSampleBrdf {
             return None;
         }
         let p = samples.pairs();
-        let keys = (0..samples.len()).map(|k| canonical(p.wi(k), p.wv(k))).collect();
+        let keys = (0..samples.len())
+            .map(|k| canonical(p.wi(k), p.wv(k)))
+            .collect();
         Some(NearestSampleBrdf { samples, keys })
     }
 

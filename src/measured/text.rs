@@ -36,7 +36,10 @@ pub(crate) fn as_utf8<'a>(bytes: &'a [u8], path: &Path) -> Result<&'a str> {
         let at = e.valid_up_to();
         let before = &bytes[..at];
         let line = 1 + before.iter().filter(|&&b| b == b'\n').count();
-        let line_start = before.iter().rposition(|&b| b == b'\n').map_or(0, |p| p + 1);
+        let line_start = before
+            .iter()
+            .rposition(|&b| b == b'\n')
+            .map_or(0, |p| p + 1);
         Error::parse(
             path,
             Position::Line { line, column: None },
@@ -161,10 +164,16 @@ mod tests {
         assert_eq!(parse_cell("90", Kind::Theta { deg: true }), Ok(FRAC_PI_2));
         assert!(parse_cell("1.6", Kind::Theta { deg: false }).is_err());
         assert!(parse_cell("-0.1", Kind::Theta { deg: false }).is_err());
-        assert!(parse_cell("NaN", Kind::Value).unwrap_err().contains("finite"));
+        assert!(parse_cell("NaN", Kind::Value)
+            .unwrap_err()
+            .contains("finite"));
         assert!(parse_cell("inf", Kind::Phi { deg: false }).is_err());
-        assert!(parse_cell("-1", Kind::Value).unwrap_err().contains("negative"));
-        assert!(parse_cell("abc", Kind::Value).unwrap_err().contains("not a number"));
+        assert!(parse_cell("-1", Kind::Value)
+            .unwrap_err()
+            .contains("negative"));
+        assert!(parse_cell("abc", Kind::Value)
+            .unwrap_err()
+            .contains("not a number"));
         assert!(parse_cell("", Kind::Value).unwrap_err().contains("empty"));
         assert!(parse_cell("0", Kind::Lambda).is_err());
     }
@@ -193,6 +202,9 @@ mod tests {
     fn utf8_error_names_line() {
         let e = as_utf8(b"a,b\n1,2\n3,\xff\n", Path::new("x.csv")).unwrap_err();
         let m = e.to_string();
-        assert!(m.contains("x.csv") && m.contains("line 3") && m.contains("UTF-8"), "{m}");
+        assert!(
+            m.contains("x.csv") && m.contains("line 3") && m.contains("UTF-8"),
+            "{m}"
+        );
     }
 }
