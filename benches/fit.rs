@@ -10,13 +10,23 @@ use std::time::Duration;
 
 fn bench(c: &mut Criterion) {
     let cases = [
-        (ModelKind::Phong, "phong", "rho_d=0.1:0.2:0.35,rho_s=0.5,f=80"),
-        (ModelKind::CookTorrance, "cook-torrance", "rho_d=0.1:0.2:0.35,rho_s=0.5,m=0.15,f0=0.05"),
+        (
+            ModelKind::Phong,
+            "phong",
+            "rho_d=0.1:0.2:0.35,rho_s=0.5,f=80",
+        ),
+        (
+            ModelKind::CookTorrance,
+            "cook-torrance",
+            "rho_d=0.1:0.2:0.35,rho_s=0.5,m=0.15,f0=0.05",
+        ),
     ];
     for (kind, model, params) in cases {
         let truth = Material::from_args(model, params).expect("valid parameters");
         let mut group = c.benchmark_group(format!("fit/{model}"));
-        group.sample_size(10).measurement_time(Duration::from_secs(3));
+        group
+            .sample_size(10)
+            .measurement_time(Duration::from_secs(3));
         for n in [1_000usize, 10_000, 100_000] {
             let samples = synth::synthesize(
                 &truth,

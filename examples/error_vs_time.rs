@@ -28,8 +28,11 @@ fn main() {
         .nth(1)
         .and_then(|s| s.parse().ok())
         .unwrap_or(1_000_000);
-    let truth = Material::from_args("cook-torrance", "rho_d=0.1:0.2:0.35,rho_s=0.5,m=0.15,f0=0.05")
-        .expect("valid parameters");
+    let truth = Material::from_args(
+        "cook-torrance",
+        "rho_d=0.1:0.2:0.35,rho_s=0.5,m=0.15,f0=0.05",
+    )
+    .expect("valid parameters");
     println!("| N | model | solver | median time (s) | × Lambert | RMSE (1/sr) | relative RMSE | iterations | evaluations |");
     println!("|---:|---|---|---:|---:|---:|---:|---:|---:|");
     let mut n = 1000;

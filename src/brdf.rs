@@ -54,12 +54,21 @@ impl DirectionPairs {
             phi_i.len() == n && theta_v.len() == n && phi_v.len() == n,
             "angle columns differ in length"
         );
+        // the trigonometry in parallel (with the `parallel` feature), then
+        // one pass to split the rows into columns
+        let rows = crate::par::map_collect(n, |k| {
+            let a = spherical_to_dir_horizon(theta_i[k], phi_i[k]);
+            let b = spherical_to_dir_horizon(theta_v[k], phi_v[k]);
+            [a.x, a.y, a.z, b.x, b.y, b.z]
+        });
         let mut p = Self::with_capacity(n);
-        for k in 0..n {
-            p.push(
-                spherical_to_dir_horizon(theta_i[k], phi_i[k]),
-                spherical_to_dir_horizon(theta_v[k], phi_v[k]),
-            );
+        for r in rows {
+            p.wi_x.push(r[0]);
+            p.wi_y.push(r[1]);
+            p.wi_z.push(r[2]);
+            p.wv_x.push(r[3]);
+            p.wv_y.push(r[4]);
+            p.wv_z.push(r[5]);
         }
         p
     }
@@ -214,7 +223,6 @@ pub trait Brdf: Send + Sync {
 pub fn same_upper_hemisphere(wi: DVec3, wv: DVec3) -> bool {
     wi.z > 0.0 && wv.z > 0.0
 }
-
 
 impl<T: Brdf + ?Sized> Brdf for Box<T> {
     fn eval(&self, lambda_nm: f64, phi_i: f64, theta_i: f64, phi_v: f64, theta_v: f64) -> f64 {

@@ -26,7 +26,9 @@ where
         let mut w = BufWriter::new(file);
         write(&mut w)?;
         w.flush().map_err(|e| Error::io(&tmp, e))?;
-        let file = w.into_inner().map_err(|e| Error::io(&tmp, e.into_error()))?;
+        let file = w
+            .into_inner()
+            .map_err(|e| Error::io(&tmp, e.into_error()))?;
         file.sync_all().map_err(|e| Error::io(&tmp, e))?;
         if !force && path.exists() {
             return Err(Error::Exists(path.to_path_buf()));
@@ -41,7 +43,9 @@ where
 
 /// Writes `bytes` to `path` with the guarantees of [`write_new_file`].
 pub fn write_new_bytes(path: &Path, force: bool, bytes: &[u8]) -> Result<()> {
-    write_new_file(path, force, |w| w.write_all(bytes).map_err(|e| Error::io(path, e)))
+    write_new_file(path, force, |w| {
+        w.write_all(bytes).map_err(|e| Error::io(path, e))
+    })
 }
 
 /// A temporary name next to `path`: `.NAME.tmp-PID-N`.

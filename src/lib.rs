@@ -38,6 +38,9 @@
 
 #![warn(missing_docs)]
 #![forbid(unsafe_code)]
+// Numerical kernels index several parallel columns with one loop variable;
+// iterator zips of five slices would read worse.
+#![allow(clippy::needless_range_loop)]
 
 pub mod brdf;
 pub mod colour;

@@ -12,7 +12,11 @@ where
     {
         if n >= 1 << 15 {
             use rayon::prelude::*;
-            return (0..n).into_par_iter().with_min_len(1 << 13).map(f).collect();
+            return (0..n)
+                .into_par_iter()
+                .with_min_len(1 << 13)
+                .map(f)
+                .collect();
         }
     }
     (0..n).map(f).collect()
@@ -20,7 +24,13 @@ where
 
 /// Applies `f` to consecutive chunks of `0..n` (in parallel when enabled)
 /// and combines the results with `combine`; `empty` is the neutral value.
-pub fn chunked_reduce<T, F, C>(n: usize, chunk: usize, empty: impl Fn() -> T + Sync + Send, f: F, combine: C) -> T
+pub fn chunked_reduce<T, F, C>(
+    n: usize,
+    chunk: usize,
+    empty: impl Fn() -> T + Sync + Send,
+    f: F,
+    combine: C,
+) -> T
 where
     T: Send,
     F: Fn(std::ops::Range<usize>) -> T + Sync + Send,
@@ -38,5 +48,7 @@ where
                 .reduce(&empty, &combine);
         }
     }
-    (0..chunks).fold(empty(), |acc, i| combine(acc, f(i * chunk..((i + 1) * chunk).min(n))))
+    (0..chunks).fold(empty(), |acc, i| {
+        combine(acc, f(i * chunk..((i + 1) * chunk).min(n)))
+    })
 }

@@ -85,8 +85,7 @@ impl Spectrum {
                 values.len()
             )));
         }
-        if lambda_nm.iter().any(|l| !l.is_finite()) || lambda_nm.windows(2).any(|w| w[1] <= w[0])
-        {
+        if lambda_nm.iter().any(|l| !l.is_finite()) || lambda_nm.windows(2).any(|w| w[1] <= w[0]) {
             return Err(crate::Error::Data(
                 "sampled spectrum wavelengths must be finite and strictly increasing".into(),
             ));
@@ -101,7 +100,10 @@ impl Spectrum {
         match self {
             Spectrum::Constant(v) => *v,
             Spectrum::Rgb(rgb) => rgb[rgb_band(lambda_nm)],
-            Spectrum::Sampled { lambda_nm: l, values } => interpolate(l, values, lambda_nm),
+            Spectrum::Sampled {
+                lambda_nm: l,
+                values,
+            } => interpolate(l, values, lambda_nm),
         }
     }
 

@@ -33,9 +33,26 @@ fn fit_json(args: &[&str]) -> serde_json::Value {
 #[test]
 fn synth_then_fit_recovers_parameters_with_the_documented_json() {
     let dir = tempfile::tempdir().unwrap();
-    let csv = synth(dir.path(), "p.csv", "phong", "rho_d=0.1:0.2:0.3,rho_s=0.5,f=75,lobe=halfway", &["--samples", "20000", "--seed", "4"]);
+    let csv = synth(
+        dir.path(),
+        "p.csv",
+        "phong",
+        "rho_d=0.1:0.2:0.3,rho_s=0.5,f=75,lobe=halfway",
+        &["--samples", "20000", "--seed", "4"],
+    );
     let j = fit_json(&["fit", &csv, "--model", "phong", "--json"]);
-    for key in ["model", "params", "channels", "metric", "error", "converged", "iterations", "evaluations", "seconds", "trace"] {
+    for key in [
+        "model",
+        "params",
+        "channels",
+        "metric",
+        "error",
+        "converged",
+        "iterations",
+        "evaluations",
+        "seconds",
+        "trace",
+    ] {
         assert!(j.get(key).is_some(), "missing {key}: {j}");
     }
     assert_eq!(j["model"], "phong");
@@ -43,7 +60,12 @@ fn synth_then_fit_recovers_parameters_with_the_documented_json() {
     assert_eq!(j["params"]["lobe"], "halfway");
     let f = j["params"]["f"].as_f64().unwrap();
     assert!((f - 75.0).abs() / 75.0 < 1e-6, "f = {f}");
-    let rd: Vec<f64> = j["params"]["rho_d"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+    let rd: Vec<f64> = j["params"]["rho_d"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
     for (a, b) in rd.iter().zip([0.1, 0.2, 0.3]) {
         assert!((a - b).abs() < 1e-8, "{rd:?}");
     }
@@ -54,16 +76,46 @@ fn synth_then_fit_recovers_parameters_with_the_documented_json() {
     assert!(!trace.is_empty() && trace[0].as_array().unwrap().len() == 2);
 
     // a Cook–Torrance table with 2 % noise, fixed and free parameters
-    let csv = synth(dir.path(), "ct.csv", "cook-torrance", "rho_d=0.3,rho_s=0.6,m=0.12,f0=0.05", &["--samples", "30000", "--noise", "0.02", "--scheme", "gonio"]);
-    let j = fit_json(&["fit", &csv, "--model", "cook-torrance", "--json", "--metric", "l2"]);
+    let csv = synth(
+        dir.path(),
+        "ct.csv",
+        "cook-torrance",
+        "rho_d=0.3,rho_s=0.6,m=0.12,f0=0.05",
+        &["--samples", "30000", "--noise", "0.02", "--scheme", "gonio"],
+    );
+    let j = fit_json(&[
+        "fit",
+        &csv,
+        "--model",
+        "cook-torrance",
+        "--json",
+        "--metric",
+        "l2",
+    ]);
     let m = j["params"]["m"].as_f64().unwrap();
     let sm = j["std_errors"]["m"].as_f64().unwrap();
     assert!((m - 0.12).abs() < 5.0 * sm, "m = {m} ± {sm}");
-    let j = fit_json(&["fit", &csv, "--model", "cook-torrance", "--json", "--fix", "f0=0.05,d=beckmann"]);
+    let j = fit_json(&[
+        "fit",
+        &csv,
+        "--model",
+        "cook-torrance",
+        "--json",
+        "--fix",
+        "f0=0.05,d=beckmann",
+    ]);
     assert_eq!(j["params"]["f0"].as_f64().unwrap(), 0.05);
     // --max-theta drops rows
     let all = fit_json(&["fit", &csv, "--model", "lambert", "--json"]);
-    let cut = fit_json(&["fit", &csv, "--model", "lambert", "--json", "--max-theta", "60"]);
+    let cut = fit_json(&[
+        "fit",
+        &csv,
+        "--model",
+        "lambert",
+        "--json",
+        "--max-theta",
+        "60",
+    ]);
     assert!(cut["samples"].as_u64().unwrap() < all["samples"].as_u64().unwrap());
     // the human table
     let o = brdfkit(&["fit", &csv, "--model", "phong"]);
@@ -75,15 +127,48 @@ fn synth_then_fit_recovers_parameters_with_the_documented_json() {
 #[test]
 fn synth_keeps_existing_files_and_is_reproducible() {
     let dir = tempfile::tempdir().unwrap();
-    let a = synth(dir.path(), "a.csv", "lambert", "rho_d=0.5", &["--samples", "50", "--seed", "9"]);
+    let a = synth(
+        dir.path(),
+        "a.csv",
+        "lambert",
+        "rho_d=0.5",
+        &["--samples", "50", "--seed", "9"],
+    );
     let before = std::fs::read(&a).unwrap();
-    let o = brdfkit(&["synth", "--model", "lambert", "--params", "rho_d=0.2", "-o", &a]);
+    let o = brdfkit(&[
+        "synth",
+        "--model",
+        "lambert",
+        "--params",
+        "rho_d=0.2",
+        "-o",
+        &a,
+    ]);
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("exists"), "{}", stderr(&o));
-    assert_eq!(std::fs::read(&a).unwrap(), before, "the existing file is kept");
-    let b = synth(dir.path(), "b.csv", "lambert", "rho_d=0.5", &["--samples", "50", "--seed", "9"]);
+    assert_eq!(
+        std::fs::read(&a).unwrap(),
+        before,
+        "the existing file is kept"
+    );
+    let b = synth(
+        dir.path(),
+        "b.csv",
+        "lambert",
+        "rho_d=0.5",
+        &["--samples", "50", "--seed", "9"],
+    );
     assert_eq!(std::fs::read(&b).unwrap(), before, "same seed, same bytes");
-    let o = brdfkit(&["synth", "--model", "lambert", "--params", "rho_d=0.2", "-o", &a, "--force"]);
+    let o = brdfkit(&[
+        "synth",
+        "--model",
+        "lambert",
+        "--params",
+        "rho_d=0.2",
+        "-o",
+        &a,
+        "--force",
+    ]);
     assert!(o.status.success());
     assert_ne!(std::fs::read(&a).unwrap(), before);
 }
@@ -91,22 +176,78 @@ fn synth_keeps_existing_files_and_is_reproducible() {
 #[test]
 fn errors_exit_with_a_message_and_no_panic() {
     let dir = tempfile::tempdir().unwrap();
-    let csv = synth(dir.path(), "p.csv", "lambert", "rho_d=0.5", &["--samples", "20"]);
-    let missing = dir.path().join("missing.csv").to_string_lossy().into_owned();
+    let csv = synth(
+        dir.path(),
+        "p.csv",
+        "lambert",
+        "rho_d=0.5",
+        &["--samples", "20"],
+    );
+    let missing = dir
+        .path()
+        .join("missing.csv")
+        .to_string_lossy()
+        .into_owned();
     let bad = dir.path().join("bad.csv");
-    std::fs::write(&bad, "theta_i,phi_i,theta_v,phi_v,value\n0.1,0,0.2,1,0.3\n0.1,0,x,1,0.3\n").unwrap();
+    std::fs::write(
+        &bad,
+        "theta_i,phi_i,theta_v,phi_v,value\n0.1,0,0.2,1,0.3\n0.1,0,x,1,0.3\n",
+    )
+    .unwrap();
     let bad = bad.to_string_lossy().into_owned();
     let cases: Vec<(Vec<&str>, i32, &str)> = vec![
         (vec!["fit", &csv, "--model", "blinn"], 2, "blinn"),
-        (vec!["fit", &csv, "--model", "phong", "--metric", "l3"], 2, "l3"),
-        (vec!["fit", &csv, "--model", "phong", "--solver", "magic"], 2, "magic"),
-        (vec!["fit", &csv, "--model", "phong", "--fix", "q=1"], 1, "q"),
-        (vec!["fit", &csv, "--model", "phong", "--max-theta", "120"], 2, "max-theta"),
+        (
+            vec!["fit", &csv, "--model", "phong", "--metric", "l3"],
+            2,
+            "l3",
+        ),
+        (
+            vec!["fit", &csv, "--model", "phong", "--solver", "magic"],
+            2,
+            "magic",
+        ),
+        (
+            vec!["fit", &csv, "--model", "phong", "--fix", "q=1"],
+            1,
+            "q",
+        ),
+        (
+            vec!["fit", &csv, "--model", "phong", "--max-theta", "120"],
+            2,
+            "max-theta",
+        ),
         (vec!["fit", &missing, "--model", "phong"], 1, "missing.csv"),
         (vec!["fit", &bad, "--model", "phong"], 1, "line 3"),
         (vec!["fit"], 2, "Usage"),
-        (vec!["synth", "--model", "phong", "--params", "rho_d=0.3", "-o", "x.csv"], 1, "`rho_s`"),
-        (vec!["synth", "--model", "phong", "--params", "rho_d=0.3,rho_s=0.2,f=5", "--scheme", "spiral", "-o", "x.csv"], 1, "spiral"),
+        (
+            vec![
+                "synth",
+                "--model",
+                "phong",
+                "--params",
+                "rho_d=0.3",
+                "-o",
+                "x.csv",
+            ],
+            1,
+            "`rho_s`",
+        ),
+        (
+            vec![
+                "synth",
+                "--model",
+                "phong",
+                "--params",
+                "rho_d=0.3,rho_s=0.2,f=5",
+                "--scheme",
+                "spiral",
+                "-o",
+                "x.csv",
+            ],
+            1,
+            "spiral",
+        ),
     ];
     for (args, code, needle) in cases {
         let o = brdfkit(&args);
@@ -118,6 +259,9 @@ fn errors_exit_with_a_message_and_no_panic() {
     for cmd in ["fit", "synth", "eval", "compare", "render", "color"] {
         let o = brdfkit(&[cmd, "--help"]);
         assert!(o.status.success(), "{cmd} --help");
-        assert!(String::from_utf8_lossy(&o.stdout).contains("Example"), "{cmd} --help has no example");
+        assert!(
+            String::from_utf8_lossy(&o.stdout).contains("Example"),
+            "{cmd} --help has no example"
+        );
     }
 }

@@ -10,7 +10,13 @@ use brdfkit::models::{ModelKind, Params};
 use brdfkit::spectrum::Channels;
 use brdfkit::{Material, Spectrum};
 
-fn table(m: &Material, n: usize, seed: u64, noise: synth::Noise, channels: Option<Channels>) -> brdfkit::SampleSet {
+fn table(
+    m: &Material,
+    n: usize,
+    seed: u64,
+    noise: synth::Noise,
+    channels: Option<Channels>,
+) -> brdfkit::SampleSet {
     synth::synthesize(
         m,
         &synth::SynthConfig {
@@ -68,8 +74,16 @@ fn phong_noiseless_grid() {
                 let truth = Material::from_args("phong", &params).unwrap();
                 let s = table(&truth, 40_000, 11, synth::Noise::default(), None);
                 let r = fit(&s, ModelKind::Phong, &cfg(&format!("lobe={lobe}"))).unwrap();
-                assert!((num(&r, "rho_d") - rd).abs() < 1e-8, "{params}: {:?}", r.params);
-                assert!((num(&r, "rho_s") - rs).abs() < 1e-8, "{params}: {:?}", r.params);
+                assert!(
+                    (num(&r, "rho_d") - rd).abs() < 1e-8,
+                    "{params}: {:?}",
+                    r.params
+                );
+                assert!(
+                    (num(&r, "rho_s") - rs).abs() < 1e-8,
+                    "{params}: {:?}",
+                    r.params
+                );
                 if rs == 0.0 {
                     // no lobe: f is reported undetermined, not a garbage value
                     assert_eq!(r.undetermined, vec!["f".to_string()], "{params}");
@@ -89,7 +103,9 @@ fn phong_extreme_exponents() {
     // f = 10⁶ (a chrome-like lobe, width ≈ 1e-3 rad) needs samples near the
     // mirror direction: the `merl` scheme's half-angle grid puts them there.
     for &f in &[1e5, 1e6] {
-        let truth = Material::from_args("phong", &format!("rho_d=0.1,rho_s=0.9,f={f},lobe=halfway")).unwrap();
+        let truth =
+            Material::from_args("phong", &format!("rho_d=0.1,rho_s=0.9,f={f},lobe=halfway"))
+                .unwrap();
         let s = synth::synthesize(
             &truth,
             &synth::SynthConfig {
@@ -115,7 +131,11 @@ fn cook_torrance_noiseless_grid() {
             let params = format!("rho_d=0.2,rho_s=0.7,m={m},f0={f0}");
             let truth = Material::from_args("cook-torrance", &params).unwrap();
             // m = 0.005 is a lobe 0.3° wide: the half-angle grid samples it.
-            let scheme = if m < 0.01 { synth::Scheme::Merl } else { synth::Scheme::Uniform };
+            let scheme = if m < 0.01 {
+                synth::Scheme::Merl
+            } else {
+                synth::Scheme::Uniform
+            };
             let s = synth::synthesize(
                 &truth,
                 &synth::SynthConfig {
@@ -127,10 +147,26 @@ fn cook_torrance_noiseless_grid() {
             )
             .unwrap();
             let r = fit(&s, ModelKind::CookTorrance, &FitConfig::default()).unwrap();
-            assert!((num(&r, "m") - m).abs() / m < 1e-6, "{params}: m {}", num(&r, "m"));
-            assert!((num(&r, "f0") - f0).abs() / f0 < 1e-6, "{params}: f0 {}", num(&r, "f0"));
-            assert!((num(&r, "rho_d") - 0.2).abs() < 1e-8, "{params}: {:?}", r.params);
-            assert!((num(&r, "rho_s") - 0.7).abs() < 1e-8, "{params}: {:?}", r.params);
+            assert!(
+                (num(&r, "m") - m).abs() / m < 1e-6,
+                "{params}: m {}",
+                num(&r, "m")
+            );
+            assert!(
+                (num(&r, "f0") - f0).abs() / f0 < 1e-6,
+                "{params}: f0 {}",
+                num(&r, "f0")
+            );
+            assert!(
+                (num(&r, "rho_d") - 0.2).abs() < 1e-8,
+                "{params}: {:?}",
+                r.params
+            );
+            assert!(
+                (num(&r, "rho_s") - 0.7).abs() < 1e-8,
+                "{params}: {:?}",
+                r.params
+            );
         }
     }
 }
@@ -141,7 +177,11 @@ fn lambert_and_degenerate_tables() {
     let s = table(&truth, 5_000, 3, synth::Noise::default(), None);
     for model in ModelKind::ALL {
         let r = fit(&s, model, &FitConfig::default()).unwrap();
-        assert!((num(&r, "rho_d") - 0.42).abs() < 1e-8, "{model}: {:?}", r.params);
+        assert!(
+            (num(&r, "rho_d") - 0.42).abs() < 1e-8,
+            "{model}: {:?}",
+            r.params
+        );
         if model != ModelKind::Lambert {
             assert!(num(&r, "rho_s").abs() < 1e-8, "{model}: {:?}", r.params);
             assert!(!r.undetermined.is_empty(), "{model}");
@@ -190,8 +230,14 @@ fn rgb_and_spectral_tables_share_the_shape() {
 
     // 31-band spectral Cook–Torrance: ρd(λ) and ρs(λ) per band, m and F0 shared.
     let lambda: Vec<f64> = (0..31).map(|i| 400.0 + 10.0 * i as f64).collect();
-    let rho_d: Vec<f64> = lambda.iter().map(|l| 0.1 + 0.5 * ((l - 400.0) / 300.0)).collect();
-    let rho_s: Vec<f64> = lambda.iter().map(|l| 0.8 - 0.4 * ((l - 400.0) / 300.0).powi(2)).collect();
+    let rho_d: Vec<f64> = lambda
+        .iter()
+        .map(|l| 0.1 + 0.5 * ((l - 400.0) / 300.0))
+        .collect();
+    let rho_s: Vec<f64> = lambda
+        .iter()
+        .map(|l| 0.8 - 0.4 * ((l - 400.0) / 300.0).powi(2))
+        .collect();
     let truth = Material::CookTorrance(
         brdfkit::models::CookTorrance::new(
             Spectrum::sampled(lambda.clone(), rho_d.clone()).unwrap(),
@@ -201,7 +247,13 @@ fn rgb_and_spectral_tables_share_the_shape() {
         )
         .unwrap(),
     );
-    let s = table(&truth, 5_000, 6, synth::Noise::default(), Some(Channels::Spectral(lambda)));
+    let s = table(
+        &truth,
+        5_000,
+        6,
+        synth::Noise::default(),
+        Some(Channels::Spectral(lambda)),
+    );
     let r = fit(&s, ModelKind::CookTorrance, &FitConfig::default()).unwrap();
     let (frd, frs) = (chans(&r, "rho_d"), chans(&r, "rho_s"));
     assert_eq!(frd.len(), 31);
@@ -246,7 +298,8 @@ fn noisy_tables_within_their_standard_errors() {
         // the standard errors scale with the noise
         assert!(se(&r, "f") > 0.0 && se(&r, "f") < 50.0 * noise);
 
-        let truth = Material::from_args("cook-torrance", "rho_d=0.2,rho_s=0.6,m=0.2,f0=0.3").unwrap();
+        let truth =
+            Material::from_args("cook-torrance", "rho_d=0.2,rho_s=0.6,m=0.2,f0=0.3").unwrap();
         let s = table(
             &truth,
             20_000,
@@ -292,14 +345,32 @@ fn outliers_bias_l2_as_predicted() {
 #[test]
 fn each_model_wins_on_its_own_data() {
     let cases = [
-        ("cook-torrance", "rho_d=0.2,rho_s=0.6,m=0.25,f0=0.1", ModelKind::CookTorrance),
+        (
+            "cook-torrance",
+            "rho_d=0.2,rho_s=0.6,m=0.25,f0=0.1",
+            ModelKind::CookTorrance,
+        ),
         ("phong", "rho_d=0.2,rho_s=0.6,f=40", ModelKind::Phong),
     ];
     for (model, params, winner) in cases {
         let truth = Material::from_args(model, params).unwrap();
         let s = table(&truth, 10_000, 8, synth::Noise::default(), None);
-        let ranked = brdfkit::fit::compare(&s, &ModelKind::ALL, &[SolverKind::Brent], &FitConfig::default()).unwrap();
-        assert_eq!(ranked[0].model, winner, "{model}: {:?}", ranked.iter().map(|r| (r.model, r.error.metric_rmse)).collect::<Vec<_>>());
+        let ranked = brdfkit::fit::compare(
+            &s,
+            &ModelKind::ALL,
+            &[SolverKind::Brent],
+            &FitConfig::default(),
+        )
+        .unwrap();
+        assert_eq!(
+            ranked[0].model,
+            winner,
+            "{model}: {:?}",
+            ranked
+                .iter()
+                .map(|r| (r.model, r.error.metric_rmse))
+                .collect::<Vec<_>>()
+        );
         assert!(ranked[0].error.metric_rmse < 1e-3 * ranked[1].error.metric_rmse);
     }
 }
@@ -332,10 +403,21 @@ fn metrics_and_solvers_agree_on_noiseless_data() {
             };
             let r = fit(&s, ModelKind::CookTorrance, &c).unwrap();
             assert_eq!(r.metric, metric.name());
-            assert!((num(&r, "m") - 0.1).abs() < 1e-6, "{metric} {solver:?}: {:?}", r.params);
-            assert!((num(&r, "f0") - 0.2).abs() < 1e-6, "{metric} {solver:?}: {:?}", r.params);
+            assert!(
+                (num(&r, "m") - 0.1).abs() < 1e-6,
+                "{metric} {solver:?}: {:?}",
+                r.params
+            );
+            assert!(
+                (num(&r, "f0") - 0.2).abs() < 1e-6,
+                "{metric} {solver:?}: {:?}",
+                r.params
+            );
             assert!(!r.trace.is_empty());
-            assert!(r.trace.windows(2).all(|w| w[1][0] >= w[0][0] && w[1][1] <= w[0][1]));
+            assert!(r
+                .trace
+                .windows(2)
+                .all(|w| w[1][0] >= w[0][0] && w[1][1] <= w[0][1]));
         }
     }
 }
@@ -343,11 +425,21 @@ fn metrics_and_solvers_agree_on_noiseless_data() {
 #[test]
 fn phong_lobe_is_chosen_when_not_fixed() {
     for (lobe, f) in [("halfway", 3.0), ("mirror", 800.0), ("halfway", 4200.0)] {
-        let truth = Material::from_args("phong", &format!("rho_d=0.2,rho_s=0.3,f={f},lobe={lobe}")).unwrap();
+        let truth = Material::from_args("phong", &format!("rho_d=0.2,rho_s=0.3,f={f},lobe={lobe}"))
+            .unwrap();
         let s = table(&truth, 30_000, 31, synth::Noise::default(), None);
         let r = fit(&s, ModelKind::Phong, &FitConfig::default()).unwrap();
-        assert_eq!(r.params["lobe"], ParamValue::Word(lobe.into()), "{:?}", r.notes);
+        assert_eq!(
+            r.params["lobe"],
+            ParamValue::Word(lobe.into()),
+            "{:?}",
+            r.notes
+        );
         assert!(r.notes[0].contains("chosen"), "{:?}", r.notes);
-        assert!((num(&r, "f") - f).abs() / f < 1e-6, "{lobe} {f}: {}", num(&r, "f"));
+        assert!(
+            (num(&r, "f") - f).abs() / f < 1e-6,
+            "{lobe} {f}: {}",
+            num(&r, "f")
+        );
     }
 }

@@ -85,19 +85,37 @@ fn fmt_value(v: &ParamValue) -> String {
         ParamValue::Word(w) => w.clone(),
         ParamValue::Channels(xs) => {
             if xs.len() <= 3 {
-                xs.iter().map(|x| format!("{x:.6}")).collect::<Vec<_>>().join(" : ")
+                xs.iter()
+                    .map(|x| format!("{x:.6}"))
+                    .collect::<Vec<_>>()
+                    .join(" : ")
             } else {
                 let (lo, hi) = xs
                     .iter()
-                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                        (a.min(x), b.max(x))
+                    });
                 format!("{} bands, {lo:.4} … {hi:.4}", xs.len())
             }
         }
     }
 }
 
-fn print_table(w: &mut impl Write, r: &FitReport, file: &std::path::Path, t_load: f64) -> std::io::Result<()> {
-    writeln!(w, "{} fit of {} ({} samples, metric {}, solver {})", r.model, file.display(), r.samples, r.metric, r.solver)?;
+fn print_table(
+    w: &mut impl Write,
+    r: &FitReport,
+    file: &std::path::Path,
+    t_load: f64,
+) -> std::io::Result<()> {
+    writeln!(
+        w,
+        "{} fit of {} ({} samples, metric {}, solver {})",
+        r.model,
+        file.display(),
+        r.samples,
+        r.metric,
+        r.solver
+    )?;
     for (k, v) in &r.params {
         writeln!(w, "  {k:<10} {}", fmt_value(v))?;
     }
@@ -106,8 +124,16 @@ fn print_table(w: &mut impl Write, r: &FitReport, file: &std::path::Path, t_load
     writeln!(w, "  {:<16} {:.6e}", "RMSE (1/sr)", e.rmse)?;
     writeln!(w, "  {:<16} {:.6e}", "relative RMSE", e.relative_rmse)?;
     writeln!(w, "  {:<16} {:.6e}", "max |error|", e.max_abs)?;
-    writeln!(w, "  {:<16} {} ({} iterations, {} evaluations)", "converged", r.converged, r.iterations, r.evaluations)?;
-    writeln!(w, "  {:<16} {:.4} s fit, {:.4} s reading", "time", r.seconds, t_load)?;
+    writeln!(
+        w,
+        "  {:<16} {} ({} iterations, {} evaluations)",
+        "converged", r.converged, r.iterations, r.evaluations
+    )?;
+    writeln!(
+        w,
+        "  {:<16} {:.4} s fit, {:.4} s reading",
+        "time", r.seconds, t_load
+    )?;
     for n in &r.notes {
         writeln!(w, "  note: {n}")?;
     }

@@ -9,7 +9,6 @@
 //! factorisation on the stack, the best
 //! feasible case kept. That is exact (the problem is convex) and cheap.
 
-
 /// A bounded least-squares problem of `n` ≤ 3 unknowns in Gram form.
 #[derive(Debug, Clone, Copy)]
 pub struct Gram<const N: usize> {
@@ -59,7 +58,12 @@ impl<const N: usize> Gram<N> {
     /// The minimiser over `lo ≤ x ≤ hi`, with `fixed[i] = Some(v)` pinning x_i
     /// to v. Returns (x, error).
     #[must_use]
-    pub fn solve_box(&self, lo: &[f64; N], hi: &[f64; N], fixed: &[Option<f64>; N]) -> ([f64; N], f64) {
+    pub fn solve_box(
+        &self,
+        lo: &[f64; N],
+        hi: &[f64; N],
+        fixed: &[Option<f64>; N],
+    ) -> ([f64; N], f64) {
         let mut best: Option<([f64; N], f64)> = None;
         let cases = 3usize.pow(N as u32);
         'case: for case in 0..cases {
@@ -204,7 +208,10 @@ mod tests {
         let g = gram2(&rows);
         let (x, e) = g.solve_box(&[0.0; 2], &[1.0; 2], &[None, None]);
         // the Gram form's error cancels to ~1e-16 of yᵀy (≈ 3.6 here)
-        assert!((x[0] - 0.3).abs() < 1e-12 && (x[1] - 0.6).abs() < 1e-12 && e < 1e-14, "{x:?} {e}");
+        assert!(
+            (x[0] - 0.3).abs() < 1e-12 && (x[1] - 0.6).abs() < 1e-12 && e < 1e-14,
+            "{x:?} {e}"
+        );
         // with an upper bound of 0.5 on x1 the solution sits on it
         let (x, _) = g.solve_box(&[0.0; 2], &[1.0, 0.5], &[None, None]);
         assert_eq!(x[1], 0.5);

@@ -52,7 +52,10 @@ impl Metric {
             .into_iter()
             .find(|m| m.name() == s.trim())
             .ok_or_else(|| {
-                crate::Error::param("metric", format!("`{s}` is not one of l2|cosine|log|relative"))
+                crate::Error::param(
+                    "metric",
+                    format!("`{s}` is not one of l2|cosine|log|relative"),
+                )
             })
     }
 

@@ -55,14 +55,24 @@ fn index(nc: usize) -> (usize, usize) {
     (2 * nc, 2 * nc + 1)
 }
 
-fn accumulate(pr: &Problem<'_>, metric: Metric, floor: f64, x: &Full, free: &Free, range: std::ops::Range<usize>, with_meat: bool) -> Acc {
+fn accumulate(
+    pr: &Problem<'_>,
+    metric: Metric,
+    floor: f64,
+    x: &Full,
+    free: &Free,
+    range: std::ops::Range<usize>,
+    with_meat: bool,
+) -> Acc {
     let nc = pr.channels();
     let p = 2 * nc + 2;
     let (iu, if0) = index(nc);
-    let mut jtj = DMatrix::<f64>::zeros(p, p);
-    let mut jtr = DVector::<f64>::zeros(p);
+    // Per channel, the Jacobian row has four non-zeros (ρd_c, ρs_c, u, F0):
+    // accumulate 4 × 4 blocks on the stack and scatter them once at the end.
+    let mut blocks = vec![[[0.0f64; 4]; 4]; nc];
+    let mut meat_blocks = vec![[[0.0f64; 4]; 4]; if with_meat { nc } else { 0 }];
+    let mut rhs = vec![[0.0f64; 4]; nc];
     let mut sse = 0.0;
-    let mut meat = with_meat.then(|| DMatrix::<f64>::zeros(p, p));
     // the problem's own (bucket) order, consistently for every array
     let ys = &pr.y;
     let w = &pr.wt;
@@ -70,7 +80,8 @@ fn accumulate(pr: &Problem<'_>, metric: Metric, floor: f64, x: &Full, free: &Fre
     let shape = x.u.exp();
     let norm = pr.norm_factor_d(shape);
     for k in range {
-        if w[k] == 0.0 {
+        let wk = w[k];
+        if wk == 0.0 {
             continue;
         }
         let (s1, s2, d1, d2) = pr.spec_bases_du(k, shape, norm);
@@ -78,7 +89,11 @@ fn accumulate(pr: &Problem<'_>, metric: Metric, floor: f64, x: &Full, free: &Fre
         for c in 0..nc {
             let (spec, dspec, df0) = if free.schlick {
                 let f0 = x.f0[c];
-                (f0 * s1 + (1.0 - f0) * s2, f0 * d1 + (1.0 - f0) * d2, s1 - s2)
+                (
+                    f0 * s1 + (1.0 - f0) * s2,
+                    f0 * d1 + (1.0 - f0) * d2,
+                    s1 - s2,
+                )
             } else {
                 (s1, d1, 0.0)
             };
@@ -86,35 +101,64 @@ fn accumulate(pr: &Problem<'_>, metric: Metric, floor: f64, x: &Full, free: &Fre
             let y = ys[c][k];
             let res = metric.residual(r_model, y, cos_i[k], floor);
             let dres = metric.residual_derivative(r_model, y, cos_i[k], floor);
-            let wk = w[k];
             sse += wk * res * res;
-            // non-zero Jacobian entries of this row
-            let idx = [c, nc + c, iu, if0];
             let jv = [
                 dres * b0,
                 dres * spec,
                 dres * x.rho_s[c] * dspec,
                 dres * x.rho_s[c] * df0,
             ];
-            let wr2 = (wk * res) * (wk * res);
+            let blk = &mut blocks[c];
+            let r = &mut rhs[c];
             for a in 0..4 {
-                if jv[a] == 0.0 {
-                    continue;
-                }
-                jtr[idx[a]] += wk * jv[a] * res;
+                let wj = wk * jv[a];
+                r[a] += wj * res;
                 for b in 0..4 {
-                    jtj[(idx[a], idx[b])] += wk * jv[a] * jv[b];
-                    if let Some(m) = meat.as_mut() {
-                        m[(idx[a], idx[b])] += wr2 * jv[a] * jv[b];
+                    blk[a][b] += wj * jv[b];
+                }
+            }
+            if with_meat {
+                let wr2 = (wk * res) * (wk * res);
+                let m = &mut meat_blocks[c];
+                for a in 0..4 {
+                    for b in 0..4 {
+                        m[a][b] += wr2 * jv[a] * jv[b];
                     }
                 }
             }
         }
     }
-    Acc { jtj, jtr, sse, meat }
+    let mut jtj = DMatrix::<f64>::zeros(p, p);
+    let mut jtr = DVector::<f64>::zeros(p);
+    let mut meat = with_meat.then(|| DMatrix::<f64>::zeros(p, p));
+    for c in 0..nc {
+        let idx = [c, nc + c, iu, if0];
+        for a in 0..4 {
+            jtr[idx[a]] += rhs[c][a];
+            for b in 0..4 {
+                jtj[(idx[a], idx[b])] += blocks[c][a][b];
+                if let Some(m) = meat.as_mut() {
+                    m[(idx[a], idx[b])] += meat_blocks[c][a][b];
+                }
+            }
+        }
+    }
+    Acc {
+        jtj,
+        jtr,
+        sse,
+        meat,
+    }
 }
 
-fn accumulate_all(pr: &Problem<'_>, metric: Metric, floor: f64, x: &Full, free: &Free, with_meat: bool) -> Acc {
+fn accumulate_all(
+    pr: &Problem<'_>,
+    metric: Metric,
+    floor: f64,
+    x: &Full,
+    free: &Free,
+    with_meat: bool,
+) -> Acc {
     let n = pr.samples.len();
     #[cfg(feature = "parallel")]
     {
@@ -123,11 +167,23 @@ fn accumulate_all(pr: &Problem<'_>, metric: Metric, floor: f64, x: &Full, free: 
         if n > 2 * CHUNK {
             let parts: Vec<Acc> = (0..n.div_ceil(CHUNK))
                 .into_par_iter()
-                .map(|i| accumulate(pr, metric, floor, x, free, i * CHUNK..((i + 1) * CHUNK).min(n), with_meat))
+                .map(|i| {
+                    accumulate(
+                        pr,
+                        metric,
+                        floor,
+                        x,
+                        free,
+                        i * CHUNK..((i + 1) * CHUNK).min(n),
+                        with_meat,
+                    )
+                })
                 .collect();
             let mut it = parts.into_iter();
             // n > 0 here, so there is at least one part
-            let mut acc = it.next().unwrap_or_else(|| accumulate(pr, metric, floor, x, free, 0..0, with_meat));
+            let mut acc = it
+                .next()
+                .unwrap_or_else(|| accumulate(pr, metric, floor, x, free, 0..0, with_meat));
             for a in it {
                 acc.jtj += a.jtj;
                 acc.jtr += a.jtr;
@@ -153,7 +209,14 @@ pub(crate) struct Polished {
 }
 
 /// Runs up to `max_iter` Levenberg–Marquardt steps from `x`.
-pub(crate) fn polish(pr: &Problem<'_>, metric: Metric, floor: f64, mut x: Full, free: &Free, max_iter: usize) -> Polished {
+pub(crate) fn polish(
+    pr: &Problem<'_>,
+    metric: Metric,
+    floor: f64,
+    mut x: Full,
+    free: &Free,
+    max_iter: usize,
+) -> Polished {
     let nc = pr.channels();
     let p = 2 * nc + 2;
     let (iu, _) = index(nc);
@@ -284,7 +347,8 @@ pub(crate) fn polish(pr: &Problem<'_>, metric: Metric, floor: f64, mut x: Full, 
         passes += 1;
         if let Some(meat) = final_pass.meat {
             let k = inside.len();
-            let sub = |m: &DMatrix<f64>| DMatrix::<f64>::from_fn(k, k, |a, b| m[(inside[a], inside[b])]);
+            let sub =
+                |m: &DMatrix<f64>| DMatrix::<f64>::from_fn(k, k, |a, b| m[(inside[a], inside[b])]);
             if let Some(inv) = sub(&final_pass.jtj).try_inverse() {
                 let cov = &inv * sub(&meat) * &inv * (n_obs / dof);
                 for (pi, &i) in inside.iter().enumerate() {

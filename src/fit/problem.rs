@@ -28,7 +28,11 @@ pub(crate) enum Specular {
     /// No specular lobe (Lambert).
     None,
     /// Phong: ln(cos α) per sample (−∞ where cos α ≤ 0).
-    Phong { ln_c: Vec<f64>, lobe: Lobe, norm: Norm },
+    Phong {
+        ln_c: Vec<f64>,
+        lobe: Lobe,
+        norm: Norm,
+    },
     /// Cook–Torrance.
     CookTorrance(CtGeometry),
 }
@@ -137,7 +141,11 @@ impl<'a> Problem<'a> {
                     };
                 }
             }
-            SpecKind::CookTorrance { d, g, fixed_fresnel } => {
+            SpecKind::CookTorrance {
+                d,
+                g,
+                fixed_fresnel,
+            } => {
                 let geo = ct_geometry(samples, d, g, fixed_fresnel);
                 let (lo, hi) = (CT_SPAN.0.ln(), CT_SPAN.1.ln());
                 let step = (hi - lo) / BUCKETS as f64;
@@ -206,7 +214,9 @@ impl<'a> Problem<'a> {
             },
             SpecKind::CookTorrance { .. } => {
                 // `ct` is set in the Cook–Torrance arm above
-                let geo = ct.unwrap_or_else(|| ct_geometry(samples, Distribution::Beckmann, Masking::Vcavity, None));
+                let geo = ct.unwrap_or_else(|| {
+                    ct_geometry(samples, Distribution::Beckmann, Masking::Vcavity, None)
+                });
                 let opt = |v: &[f64]| if v.is_empty() { Vec::new() } else { permute(v) };
                 Specular::CookTorrance(CtGeometry {
                     tan2_h: permute(&geo.tan2_h),
@@ -248,7 +258,11 @@ impl<'a> Problem<'a> {
                 ((shape.ln() - lo) / step).floor()
             }
         };
-        let b = if b.is_nan() { BUCKETS as f64 } else { b.clamp(0.0, BUCKETS as f64) } as usize;
+        let b = if b.is_nan() {
+            BUCKETS as f64
+        } else {
+            b.clamp(0.0, BUCKETS as f64)
+        } as usize;
         self.bucket_start[b + 1]
     }
 
@@ -257,7 +271,11 @@ impl<'a> Problem<'a> {
         let n = self.b0.len();
         (0..self.channels())
             .map(|c| {
-                let w = if self.w.len() == 1 { &self.w[0] } else { &self.w[c] };
+                let w = if self.w.len() == 1 {
+                    &self.w[0]
+                } else {
+                    &self.w[c]
+                };
                 let y = &self.y[c];
                 let mut g = Gram::<3>::default();
                 for k in 0..n {
@@ -321,7 +339,12 @@ impl<'a> Problem<'a> {
     /// Cook–Torrance with V-cavity G; a central difference in u (step 10⁻⁵)
     /// for the Smith terms, whose G depends on m.
     #[inline(always)]
-    pub(crate) fn spec_bases_du(&self, k: usize, shape: f64, norm: (f64, f64)) -> (f64, f64, f64, f64) {
+    pub(crate) fn spec_bases_du(
+        &self,
+        k: usize,
+        shape: f64,
+        norm: (f64, f64),
+    ) -> (f64, f64, f64, f64) {
         match &self.spec {
             Specular::None => (0.0, 0.0, 0.0, 0.0),
             Specular::Phong { ln_c, .. } => {
@@ -375,7 +398,14 @@ impl<'a> Problem<'a> {
 
     /// The specular bases of samples `range` into `s1`, `s2` (same length as
     /// the range), in a loop the compiler can vectorise.
-    fn fill_bases(&self, shape: f64, norm_f: f64, range: std::ops::Range<usize>, s1: &mut [f64], s2: &mut [f64]) {
+    fn fill_bases(
+        &self,
+        shape: f64,
+        norm_f: f64,
+        range: std::ops::Range<usize>,
+        s1: &mut [f64],
+        s2: &mut [f64],
+    ) {
         match &self.spec {
             Specular::None => {
                 s1.fill(0.0);
@@ -388,10 +418,16 @@ impl<'a> Problem<'a> {
                 }
                 s2.fill(0.0);
             }
-            Specular::CookTorrance(g) if matches!((g.d, g.g), (Distribution::Beckmann, Masking::Vcavity)) => {
+            Specular::CookTorrance(g)
+                if matches!((g.d, g.g), (Distribution::Beckmann, Masking::Vcavity)) =>
+            {
                 let m2 = shape * shape;
                 let (inv_m2, scale) = (1.0 / m2, 1.0 / (PI * m2));
-                let (t2, q, fr) = (&g.tan2_h[range.clone()], &g.q[range.clone()], &g.fresnel[range]);
+                let (t2, q, fr) = (
+                    &g.tan2_h[range.clone()],
+                    &g.q[range.clone()],
+                    &g.fresnel[range],
+                );
                 for k in 0..s1.len() {
                     let bd = fastmath::exp(-t2[k] * inv_m2) * scale * q[k];
                     if g.schlick {
@@ -432,7 +468,11 @@ impl<'a> Problem<'a> {
         let mut gm = [0.0; 5];
         for (c, o) in out.iter_mut().enumerate() {
             let y = &self.y[c][range.clone()];
-            let w = if shared { &self.w[0][range.clone()] } else { &self.w[c][range.clone()] };
+            let w = if shared {
+                &self.w[0][range.clone()]
+            } else {
+                &self.w[c][range.clone()]
+            };
             let first = c == 0 || !shared;
             let mut acc = [[0.0; L]; 9];
             for blk in 0..blocks {
@@ -473,7 +513,11 @@ impl<'a> Problem<'a> {
             if first {
                 gm = [t[2], t[3], t[4], t[5], t[6]];
             }
-            o.g = [[0.0, gm[0], gm[1]], [gm[0], gm[2], gm[3]], [gm[1], gm[3], gm[4]]];
+            o.g = [
+                [0.0, gm[0], gm[1]],
+                [gm[0], gm[2], gm[3]],
+                [gm[1], gm[3], gm[4]],
+            ];
             o.r = [0.0, t[0], t[1]];
         }
         out
@@ -496,17 +540,27 @@ impl<'a> Problem<'a> {
                 let chunks = n.div_ceil(CHUNK);
                 let dynamic = (0..chunks)
                     .into_par_iter()
-                    .map(|i| self.accumulate_range(shape, norm_f, i * CHUNK..((i + 1) * CHUNK).min(n)))
+                    .map(|i| {
+                        self.accumulate_range(shape, norm_f, i * CHUNK..((i + 1) * CHUNK).min(n))
+                    })
                     .reduce(|| vec![Gram::<3>::default(); self.channels()], add);
                 return add(dynamic, self.static_part.clone());
             }
         }
-        add(self.accumulate_range(shape, norm_f, 0..n), self.static_part.clone())
+        add(
+            self.accumulate_range(shape, norm_f, 0..n),
+            self.static_part.clone(),
+        )
     }
 }
 
 /// The Cook–Torrance geometry of every sample, in the table's order.
-fn ct_geometry(samples: &SampleSet, d: Distribution, g: Masking, fixed_fresnel: Option<FixedFresnel>) -> CtGeometry {
+fn ct_geometry(
+    samples: &SampleSet,
+    d: Distribution,
+    g: Masking,
+    fixed_fresnel: Option<FixedFresnel>,
+) -> CtGeometry {
     let p = samples.pairs();
     let n = samples.len();
     let mut geo = CtGeometry {
@@ -558,7 +612,10 @@ fn ct_geometry(samples: &SampleSet, d: Distribution, g: Masking, fixed_fresnel: 
 #[derive(Debug, Clone, Copy)]
 pub(crate) enum SpecKind {
     None,
-    Phong { lobe: Lobe, norm: Norm },
+    Phong {
+        lobe: Lobe,
+        norm: Norm,
+    },
     CookTorrance {
         d: Distribution,
         g: Masking,

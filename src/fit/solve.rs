@@ -9,8 +9,7 @@ use super::report::{ChannelsJson, FitErrors, FitReport, ParamValue};
 use crate::fresnel::FresnelKind;
 use crate::models::{
     parse_distribution, parse_fresnel, parse_lobe, parse_masking, parse_norm, CookTorrance,
-    Distribution, Lambert, Lobe, Masking, Material, ModelKind, Norm, Params, Phong,
-    OPTION_CHOICES,
+    Distribution, Lambert, Lobe, Masking, Material, ModelKind, Norm, Params, Phong, OPTION_CHOICES,
 };
 use crate::spectrum::Channels;
 use crate::{Error, Result, SampleSet, Spectrum};
@@ -113,7 +112,11 @@ impl Trace {
 }
 
 impl<I: State<Float = f64>> Observe<I> for Trace {
-    fn observe_iter(&mut self, state: &I, _kv: &KV) -> std::result::Result<(), argmin::core::Error> {
+    fn observe_iter(
+        &mut self,
+        state: &I,
+        _kv: &KV,
+    ) -> std::result::Result<(), argmin::core::Error> {
         self.push(state.get_best_cost());
         Ok(())
     }
@@ -125,7 +128,9 @@ fn fixed_channels(p: &Params, key: &str, ch: &Channels) -> Result<Vec<Option<f64
         None => vec![None; ch.len()],
         Some(s) => {
             s.check_range(key, 0.0, 1.0)?;
-            (0..ch.len()).map(|c| Some(s.at(ch.wavelength(c)))).collect()
+            (0..ch.len())
+                .map(|c| Some(s.at(ch.wavelength(c))))
+                .collect()
         }
     })
 }
@@ -311,7 +316,9 @@ pub fn fit(samples: &SampleSet, model: ModelKind, config: &FitConfig) -> Result<
     if samples.is_empty() {
         return Err(Error::Data("the sample table is empty".into()));
     }
-    config.fixed.check_known(model.name(), model.parameter_names())?;
+    config
+        .fixed
+        .check_known(model.name(), model.parameter_names())?;
     if model == ModelKind::Phong && config.fixed.get("lobe").is_none() {
         let stride = samples.len().div_ceil(LOBE_CHOICE_SAMPLES);
         let sub = if stride > 1 {
@@ -322,7 +329,8 @@ pub fn fit(samples: &SampleSet, model: ModelKind, config: &FitConfig) -> Result<
         let mut trial = Vec::new();
         for lobe in [Lobe::Mirror, Lobe::Halfway] {
             let mut c = config.clone();
-            c.fixed.set("lobe", crate::models::Value::Word(lobe.name().into()));
+            c.fixed
+                .set("lobe", crate::models::Value::Word(lobe.name().into()));
             let r = fit_with_options(&sub, model, &c, start)?;
             trial.push((lobe, r));
         }
@@ -341,7 +349,8 @@ pub fn fit(samples: &SampleSet, model: ModelKind, config: &FitConfig) -> Result<
             sub.len()
         );
         let mut c = config.clone();
-        c.fixed.set("lobe", crate::models::Value::Word(lobe.name().into()));
+        c.fixed
+            .set("lobe", crate::models::Value::Word(lobe.name().into()));
         let (mut report, pre) = if stride > 1 {
             let evaluations: u64 = trial.iter().map(|t| t.1.evaluations).sum();
             (fit_with_options(samples, model, &c, start)?, evaluations)
@@ -357,7 +366,12 @@ pub fn fit(samples: &SampleSet, model: ModelKind, config: &FitConfig) -> Result<
 }
 
 /// [`fit`] with every option either fixed or at its default.
-fn fit_with_options(samples: &SampleSet, model: ModelKind, config: &FitConfig, start: Instant) -> Result<FitReport> {
+fn fit_with_options(
+    samples: &SampleSet,
+    model: ModelKind,
+    config: &FitConfig,
+    start: Instant,
+) -> Result<FitReport> {
     let fx = &config.fixed;
     let ch = samples.channels().clone();
     let nc = ch.len();
@@ -366,9 +380,19 @@ fn fit_with_options(samples: &SampleSet, model: ModelKind, config: &FitConfig, s
     // Options and the problem's geometry.
     let lobe = fx.option("lobe", Lobe::Mirror, choices("lobe"), parse_lobe)?;
     let norm = fx.option("norm", Norm::Energy, choices("norm"), parse_norm)?;
-    let d = fx.option("d", Distribution::Beckmann, choices("d"), parse_distribution)?;
+    let d = fx.option(
+        "d",
+        Distribution::Beckmann,
+        choices("d"),
+        parse_distribution,
+    )?;
     let g = fx.option("g", Masking::Vcavity, choices("g"), parse_masking)?;
-    let fresnel = fx.option("fresnel", FresnelKind::Schlick, choices("fresnel"), parse_fresnel)?;
+    let fresnel = fx.option(
+        "fresnel",
+        FresnelKind::Schlick,
+        choices("fresnel"),
+        parse_fresnel,
+    )?;
     let scalar_of = |key: &str| -> Result<Option<f64>> {
         match fx.spectrum_opt(key)? {
             None => Ok(None),
@@ -381,7 +405,8 @@ fn fit_with_options(samples: &SampleSet, model: ModelKind, config: &FitConfig, s
     };
     let fixed_fresnel = match (model, fresnel) {
         (ModelKind::CookTorrance, FresnelKind::Dielectric) => Some(FixedFresnel::Dielectric(
-            scalar_of("eta")?.ok_or_else(|| Error::param("eta", "fix it for fresnel=dielectric"))?,
+            scalar_of("eta")?
+                .ok_or_else(|| Error::param("eta", "fix it for fresnel=dielectric"))?,
         )),
         (ModelKind::CookTorrance, FresnelKind::Conductor) => Some(FixedFresnel::Conductor(
             scalar_of("eta")?.ok_or_else(|| Error::param("eta", "fix it for fresnel=conductor"))?,
@@ -438,7 +463,9 @@ fn fit_with_options(samples: &SampleSet, model: ModelKind, config: &FitConfig, s
     } else {
         let (lo, hi) = (range.0.ln(), range.1.ln());
         let n = config.scan_points.max(3);
-        let grid: Vec<f64> = (0..n).map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64).collect();
+        let grid: Vec<f64> = (0..n)
+            .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)
+            .collect();
         let mut best = (0usize, f64::INFINITY);
         for (i, &u) in grid.iter().enumerate() {
             let e = obj.linear(u.exp()).sse;
@@ -469,7 +496,11 @@ fn fit_with_options(samples: &SampleSet, model: ModelKind, config: &FitConfig, s
                 let free_f0 = schlick && obj.f0_fixed.is_none();
                 let simplex = if free_f0 {
                     let f0 = obj.linear(u0.exp()).f0[0];
-                    vec![vec![u0, f0], vec![u0 + step, f0], vec![u0, (f0 + 0.2).min(1.0)]]
+                    vec![
+                        vec![u0, f0],
+                        vec![u0 + step, f0],
+                        vec![u0, (f0 + 0.2).min(1.0)],
+                    ]
                 } else {
                     vec![vec![u0], vec![u0 + step]]
                 };
@@ -731,7 +762,15 @@ pub fn errors(brdf: &dyn crate::Brdf, samples: &SampleSet, metric: Metric) -> Fi
         1 << 15,
         || [0.0; 5],
         part,
-        |a, b| [a[0] + b[0], a[1] + b[1], a[2] + b[2], a[3] + b[3], a[4].max(b[4])],
+        |a, b| {
+            [
+                a[0] + b[0],
+                a[1] + b[1],
+                a[2] + b[2],
+                a[3] + b[3],
+                a[4].max(b[4]),
+            ]
+        },
     );
     let ws = ws.max(f64::MIN_POSITIVE);
     let rmse = (s2 / ws).sqrt();

@@ -47,7 +47,10 @@ impl Scheme {
             "uniform" => Ok(Scheme::Uniform),
             "gonio" => Ok(Scheme::Gonio),
             "merl" => Ok(Scheme::Merl),
-            _ => Err(Error::param("scheme", format!("`{s}` is not one of uniform|gonio|merl"))),
+            _ => Err(Error::param(
+                "scheme",
+                format!("`{s}` is not one of uniform|gonio|merl"),
+            )),
         }
     }
 }
@@ -172,7 +175,10 @@ pub fn synthesize_brdf(brdf: &dyn Brdf, rgb: bool, config: &SynthConfig) -> Resu
         ("outliers", n.outliers),
     ] {
         if !(v.is_finite() && v >= 0.0) {
-            return Err(Error::param(name, format!("{v} is not a finite number ≥ 0")));
+            return Err(Error::param(
+                name,
+                format!("{v} is not a finite number ≥ 0"),
+            ));
         }
     }
     if n.outliers > 1.0 {
@@ -183,10 +189,11 @@ pub fn synthesize_brdf(brdf: &dyn Brdf, rgb: bool, config: &SynthConfig) -> Resu
     }
     let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
     let [ti, pi, tv, pv] = directions(config.scheme, config.samples, &mut rng);
-    let channels = config
-        .channels
-        .clone()
-        .unwrap_or(if rgb { Channels::Rgb } else { Channels::Mono });
+    let channels =
+        config
+            .channels
+            .clone()
+            .unwrap_or(if rgb { Channels::Rgb } else { Channels::Mono });
     let clean = SampleSet::from_brdf(brdf, ti, pi, tv, pv, channels, None)?;
     if n == Noise::default() {
         return Ok(clean);

@@ -43,7 +43,10 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<Queries> {
             "the file is not UTF-8 text",
         )
     })?;
-    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty());
     let (_, header) = lines
         .next()
         .ok_or_else(|| Error::parse(path, Position::None, "empty file: expected a header row"))?;
@@ -56,25 +59,39 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<Queries> {
         ) {
             (Some(_), Some(_)) => Err(Error::parse(
                 path,
-                Position::Line { line: 1, column: Some(name.into()) },
+                Position::Line {
+                    line: 1,
+                    column: Some(name.into()),
+                },
                 format!("both `{name}` and `{deg}` given"),
             )),
             (Some(i), None) => Ok((i, 1.0)),
             (None, Some(i)) => Ok((i, std::f64::consts::PI / 180.0)),
             (None, None) => Err(Error::parse(
                 path,
-                Position::Line { line: 1, column: Some(name.into()) },
+                Position::Line {
+                    line: 1,
+                    column: Some(name.into()),
+                },
                 format!("missing column `{name}` (or `{deg}`)"),
             )),
         }
     };
-    let cols = [find("theta_i")?, find("phi_i")?, find("theta_v")?, find("phi_v")?];
+    let cols = [
+        find("theta_i")?,
+        find("phi_i")?,
+        find("theta_v")?,
+        find("phi_v")?,
+    ];
     let lam = names.iter().position(|n| n == "lambda_nm");
     for (i, n) in names.iter().enumerate() {
         if names[..i].contains(n) {
             return Err(Error::parse(
                 path,
-                Position::Line { line: 1, column: Some(n.clone()) },
+                Position::Line {
+                    line: 1,
+                    column: Some(n.clone()),
+                },
                 "duplicate column",
             ));
         }
@@ -97,14 +114,17 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<Queries> {
         if cells.len() != names.len() {
             return Err(Error::parse(
                 path,
-                Position::Line { line: ln + 1, column: None },
+                Position::Line {
+                    line: ln + 1,
+                    column: None,
+                },
                 format!("{} fields, the header has {}", cells.len(), names.len()),
             ));
         }
         let num = |col: usize| -> Result<f64> {
-            let v: f64 = cells[col]
-                .parse()
-                .map_err(|_| Error::parse(path, at(col), format!("`{}` is not a number", cells[col])))?;
+            let v: f64 = cells[col].parse().map_err(|_| {
+                Error::parse(path, at(col), format!("`{}` is not a number", cells[col]))
+            })?;
             if !v.is_finite() {
                 return Err(Error::parse(path, at(col), "not a finite number"));
             }
@@ -145,7 +165,11 @@ mod tests {
 
     #[test]
     fn reads_radians_and_degrees() {
-        let q = parse(b"theta_i,phi_i,theta_v_deg,phi_v,id\n0.1,0,90,3.14,a\n", Path::new("q.csv")).unwrap();
+        let q = parse(
+            b"theta_i,phi_i,theta_v_deg,phi_v,id\n0.1,0,90,3.14,a\n",
+            Path::new("q.csv"),
+        )
+        .unwrap();
         assert_eq!(q.theta_i, vec![0.1]);
         assert!((q.theta_v[0] - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
         assert_eq!(q.lines, vec!["0.1,0,90,3.14,a"]);
@@ -153,15 +177,30 @@ mod tests {
 
     #[test]
     fn errors_name_line_and_column() {
-        let e = parse(b"theta_i,phi_i,theta_v,phi_v\n0.1,0,0.2,x\n", Path::new("q.csv")).unwrap_err();
+        let e = parse(
+            b"theta_i,phi_i,theta_v,phi_v\n0.1,0,0.2,x\n",
+            Path::new("q.csv"),
+        )
+        .unwrap_err();
         let s = e.to_string();
-        assert!(s.contains("q.csv") && s.contains("line 2") && s.contains("phi_v"), "{s}");
+        assert!(
+            s.contains("q.csv") && s.contains("line 2") && s.contains("phi_v"),
+            "{s}"
+        );
         let e = parse(b"theta_i,phi_i,theta_v\n", Path::new("q.csv")).unwrap_err();
         assert!(e.to_string().contains("phi_v"));
-        let e = parse(b"theta_i,phi_i,theta_v,phi_v\n0.1,0,4,0\n", Path::new("q.csv")).unwrap_err();
+        let e = parse(
+            b"theta_i,phi_i,theta_v,phi_v\n0.1,0,4,0\n",
+            Path::new("q.csv"),
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("theta_v"));
         assert!(parse(b"", Path::new("q.csv")).is_err());
-        let e = parse(b"theta_i,phi_i,theta_v,phi_v\n0.1,0,0.2\n", Path::new("q.csv")).unwrap_err();
+        let e = parse(
+            b"theta_i,phi_i,theta_v,phi_v\n0.1,0,0.2\n",
+            Path::new("q.csv"),
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("line 2"));
     }
 }

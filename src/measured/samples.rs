@@ -41,7 +41,9 @@ impl SampleSet {
             return Err(Error::Data("angle columns differ in length".into()));
         }
         if channels.is_empty() {
-            return Err(Error::Data("a sample table needs at least one channel".into()));
+            return Err(Error::Data(
+                "a sample table needs at least one channel".into(),
+            ));
         }
         if values.len() != channels.len() {
             return Err(Error::Data(format!(
@@ -52,7 +54,9 @@ impl SampleSet {
         }
         let weight = weight.unwrap_or_else(|| vec![1.0; n]);
         if weight.len() != n || values.iter().any(|v| v.len() != n) {
-            return Err(Error::Data("value or weight column differs in length".into()));
+            return Err(Error::Data(
+                "value or weight column differs in length".into(),
+            ));
         }
         for k in 0..n {
             for (name, t) in [("theta_i", theta_i[k]), ("theta_v", theta_v[k])] {

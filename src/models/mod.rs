@@ -32,7 +32,11 @@ pub enum ModelKind {
 
 impl ModelKind {
     /// Every family, in the order reports list them.
-    pub const ALL: [ModelKind; 3] = [ModelKind::Lambert, ModelKind::Phong, ModelKind::CookTorrance];
+    pub const ALL: [ModelKind; 3] = [
+        ModelKind::Lambert,
+        ModelKind::Phong,
+        ModelKind::CookTorrance,
+    ];
 
     /// The command-line name: `lambert`, `phong`, `cook-torrance`.
     #[must_use]
@@ -62,7 +66,9 @@ impl ModelKind {
         match self {
             ModelKind::Lambert => &["rho_d"],
             ModelKind::Phong => &["rho_d", "rho_s", "f", "lobe", "norm"],
-            ModelKind::CookTorrance => &["rho_d", "rho_s", "m", "d", "g", "fresnel", "f0", "eta", "k"],
+            ModelKind::CookTorrance => {
+                &["rho_d", "rho_s", "m", "d", "g", "fresnel", "f0", "eta", "k"]
+            }
         }
     }
 }
@@ -191,23 +197,31 @@ impl Material {
                 p.option("norm", Norm::Energy, choices("norm"), parse_norm)?,
             )?),
             ModelKind::CookTorrance => {
-                let fresnel =
-                    p.option("fresnel", FresnelKind::Schlick, choices("fresnel"), parse_fresnel)?;
+                let fresnel = p.option(
+                    "fresnel",
+                    FresnelKind::Schlick,
+                    choices("fresnel"),
+                    parse_fresnel,
+                )?;
                 Material::CookTorrance(
-                    CookTorrance::builder(p.spectrum("rho_d")?, p.spectrum("rho_s")?, p.number("m")?)
-                        .distribution(p.option(
-                            "d",
-                            Distribution::Beckmann,
-                            choices("d"),
-                            parse_distribution,
-                        )?)
-                        .masking(p.option("g", Masking::Vcavity, choices("g"), parse_masking)?)
-                        .fresnel(
-                            fresnel,
-                            p.spectrum_opt("f0")?,
-                            p.spectrum_opt("eta")?,
-                            p.spectrum_opt("k")?,
-                        )?,
+                    CookTorrance::builder(
+                        p.spectrum("rho_d")?,
+                        p.spectrum("rho_s")?,
+                        p.number("m")?,
+                    )
+                    .distribution(p.option(
+                        "d",
+                        Distribution::Beckmann,
+                        choices("d"),
+                        parse_distribution,
+                    )?)
+                    .masking(p.option("g", Masking::Vcavity, choices("g"), parse_masking)?)
+                    .fresnel(
+                        fresnel,
+                        p.spectrum_opt("f0")?,
+                        p.spectrum_opt("eta")?,
+                        p.spectrum_opt("k")?,
+                    )?,
                 )
             }
         })
@@ -245,7 +259,8 @@ impl Material {
 impl Brdf for Material {
     #[inline]
     fn eval(&self, lambda_nm: f64, phi_i: f64, theta_i: f64, phi_v: f64, theta_v: f64) -> f64 {
-        self.as_brdf().eval(lambda_nm, phi_i, theta_i, phi_v, theta_v)
+        self.as_brdf()
+            .eval(lambda_nm, phi_i, theta_i, phi_v, theta_v)
     }
     #[inline]
     fn eval_dir(&self, lambda_nm: f64, wi: DVec3, wv: DVec3) -> f64 {
@@ -267,12 +282,23 @@ mod tests {
             ("phong", "rho_d=0.3,rho_s=0.5,f=10,lobe=sideways", "lobe"),
             ("phong", "rho_d=0.3,rho_s=0.5,f=10,m=3", "m"),
             ("cook-torrance", "rho_d=0.3,rho_s=0.5,m=0.1", "f0"),
-            ("cook-torrance", "rho_d=0.3,rho_s=0.5,m=0.1,fresnel=conductor,eta=0.2", "k"),
-            ("cook-torrance", "rho_d=0.3,rho_s=0.5,m=0.1:0.2:0.3,f0=0.1", "m"),
+            (
+                "cook-torrance",
+                "rho_d=0.3,rho_s=0.5,m=0.1,fresnel=conductor,eta=0.2",
+                "k",
+            ),
+            (
+                "cook-torrance",
+                "rho_d=0.3,rho_s=0.5,m=0.1:0.2:0.3,f0=0.1",
+                "m",
+            ),
             ("lambert", "rho_d=2", "rho_d"),
         ] {
             let e = Material::from_args(model, params).unwrap_err();
-            assert!(e.to_string().contains(&format!("`{key}`")), "{model} {params}: {e}");
+            assert!(
+                e.to_string().contains(&format!("`{key}`")),
+                "{model} {params}: {e}"
+            );
         }
         assert!(matches!(
             Material::from_args("blinn", "").unwrap_err(),
@@ -285,7 +311,10 @@ mod tests {
         for (model, params) in [
             ("lambert", "rho_d=0.1:0.2:0.3"),
             ("phong", "rho_d=0.3,rho_s=0.5,f=50,lobe=halfway,norm=none"),
-            ("cook-torrance", "rho_d=0.1,rho_s=1,m=0.2,d=ggx,g=smith,fresnel=conductor,eta=0.2,k=3"),
+            (
+                "cook-torrance",
+                "rho_d=0.1,rho_s=1,m=0.2,d=ggx,g=smith,fresnel=conductor,eta=0.2,k=3",
+            ),
             ("cook-torrance", "rho_d=0.1,rho_s=0.5,m=0.2,f0=0.04"),
         ] {
             let m = Material::from_args(model, params).unwrap();

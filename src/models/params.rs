@@ -90,7 +90,8 @@ impl Params {
                     parse_number(k, parts[1])?,
                     parse_number(k, parts[2])?,
                 ])
-            } else if v.starts_with(|c: char| c.is_ascii_digit() || c == '-' || c == '+' || c == '.')
+            } else if v
+                .starts_with(|c: char| c.is_ascii_digit() || c == '-' || c == '+' || c == '.')
             {
                 Value::Number(parse_number(k, v)?)
             } else {
@@ -194,10 +195,7 @@ impl Params {
                     Error::param(key, format!("expected one of {}", choices.join("|")))
                 })?;
                 parse(w).ok_or_else(|| {
-                    Error::param(
-                        key,
-                        format!("`{w}` is not one of {}", choices.join("|")),
-                    )
+                    Error::param(key, format!("`{w}` is not one of {}", choices.join("|")))
                 })
             }
         }

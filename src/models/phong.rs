@@ -270,7 +270,10 @@ mod tests {
         // Exact mirror at 60°/60°: cos α = 1 → R = ρd/π + ρs (f+2)/(2π).
         let p = phong(0.2, 0.6, 10.0, Lobe::Mirror, Norm::Energy);
         let r = p.eval(550.0, 0.0, t, PI, t);
-        assert!((r - (0.2 / PI + 0.6 * 12.0 / (2.0 * PI))).abs() < 1e-12, "{r}");
+        assert!(
+            (r - (0.2 / PI + 0.6 * 12.0 / (2.0 * PI))).abs() < 1e-12,
+            "{r}"
+        );
         // Normal incidence, viewer at 60° in-plane: r = n so cos α = cos 60° = 0.5.
         let r = p.eval(550.0, 0.0, 0.0, 0.0, t);
         let expected = 0.2 / PI + 0.6 * 12.0 / (2.0 * PI) * 0.5f64.powi(10);

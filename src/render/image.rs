@@ -388,10 +388,7 @@ fn label_strip(text: &str, width: usize, height: usize, opts: &GridOptions) -> R
     use plotters::style::text_anchor::{HPos, Pos, VPos};
     let bg = opts.background.map(|c| srgb8(f64::from(c)));
     let fg = opts.text.map(|c| srgb8(f64::from(c)));
-    let mut buf: Vec<u8> = std::iter::repeat(bg)
-        .take(width * height)
-        .flatten()
-        .collect();
+    let mut buf: Vec<u8> = std::iter::repeat_n(bg, width * height).flatten().collect();
     let (Ok(wu), Ok(hu)) = (u32::try_from(width), u32::try_from(height)) else {
         return Err(Error::Data("label strip too large".into()));
     };
