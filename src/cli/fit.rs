@@ -134,6 +134,19 @@ fn print_table(
         "  {:<16} {:.4} s fit, {:.4} s reading",
         "time", r.seconds, t_load
     )?;
+    for (k, c) in &r.colours {
+        writeln!(
+            w,
+            "  colour of {k:<6} {} (xy {:.4}, {:.4}; under D65{})",
+            c.hex,
+            c.xy[0],
+            c.xy[1],
+            if c.in_gamut { "" } else { ", outside sRGB" }
+        )?;
+    }
+    for (k, v) in &r.std_errors {
+        writeln!(w, "  ± {k:<8} {}", fmt_value(v))?;
+    }
     for n in &r.notes {
         writeln!(w, "  note: {n}")?;
     }

@@ -1,7 +1,7 @@
 //! Every representation of one colour at once: what `brdfkit color` prints
 //! and what a spectral fit report shows for ρd(λ) and ρs(λ).
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::cie::Illuminant;
 use super::cmyk::{rgb_to_cmy, rgb_to_cmyk};
@@ -22,7 +22,7 @@ use crate::Result;
 /// show: linear sRGB clamped to [0, 1] (as `glColor3f` clamps), then encoded.
 /// `in_gamut` says whether that clamping changed the colour (beyond
 /// [`super::srgb::GAMUT_TOLERANCE`]).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ColourSummary {
     /// Encoded (display) sRGB in [0, 1], clipped.
     pub rgb: [f64; 3],

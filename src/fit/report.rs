@@ -75,6 +75,10 @@ pub struct FitReport {
     /// metric): the scale against which a recovered parameter is judged.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub std_errors: BTreeMap<String, ParamValue>,
+    /// For spectral tables, the colours of the fitted ρd(λ) and ρs(λ) as
+    /// reflectances under D65 (XYZ, xy, sRGB, hex, HSV).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub colours: BTreeMap<String, crate::colour::ColourSummary>,
     /// Remarks: undetermined parameters, bounds hit, skipped samples.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub notes: Vec<String>,

@@ -689,6 +689,15 @@ fn fit_with_options(
     if let Some(sf) = se[2 * nc + 1] {
         std_errors.insert("f0".to_string(), ParamValue::Number(sf));
     }
+    // The colours of spectral coefficients, as reflectances under D65.
+    let mut colours = BTreeMap::new();
+    if let Channels::Spectral(_) = &ch {
+        use crate::colour::{spectrum_summary, Illuminant};
+        colours.insert("rho_d".to_string(), spectrum_summary(&coef(&lin.rho_d), Illuminant::D65));
+        if model != ModelKind::Lambert {
+            colours.insert("rho_s".to_string(), spectrum_summary(&coef(&lin.rho_s), Illuminant::D65));
+        }
+    }
     let channels = match &ch {
         Channels::Mono => None,
         Channels::Rgb => Some(ChannelsJson::Names(ch.names())),
@@ -714,6 +723,7 @@ fn fit_with_options(
         seconds: start.elapsed().as_secs_f64(),
         trace: trace_points,
         std_errors,
+        colours,
         notes,
         undetermined,
         samples: samples.len(),
