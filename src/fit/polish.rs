@@ -261,7 +261,9 @@ pub(crate) fn polish(
         }
     };
     let mut passes = 1u64;
-    let mut acc = accumulate_all(pr, metric, floor, &x, free, false);
+    // every pass also gathers the sandwich's meat, so the accepted point's
+    // pass gives the standard errors without another pass
+    let mut acc = accumulate_all(pr, metric, floor, &x, free, true);
     let mut lambda = 1e-9;
     for _ in 0..max_iter {
         if acc.sse == 0.0 {
@@ -304,7 +306,7 @@ pub(crate) fn polish(
             if xn == x {
                 break;
             }
-            let an = accumulate_all(pr, metric, floor, &xn, free, false);
+            let an = accumulate_all(pr, metric, floor, &xn, free, true);
             passes += 1;
             if an.sse.is_finite() && an.sse <= acc.sse {
                 let rel = (acc.sse - an.sse) / acc.sse.max(f64::MIN_POSITIVE);
@@ -343,14 +345,13 @@ pub(crate) fn polish(
     let n_obs: f64 = (pr.wt.iter().filter(|&&w| w > 0.0).count() * nc) as f64;
     let dof = n_obs - inside.len() as f64;
     if !inside.is_empty() && dof > 0.0 {
-        let final_pass = accumulate_all(pr, metric, floor, &x, free, true);
-        passes += 1;
-        if let Some(meat) = final_pass.meat {
+        let final_pass = &acc;
+        if let Some(meat) = &final_pass.meat {
             let k = inside.len();
             let sub =
                 |m: &DMatrix<f64>| DMatrix::<f64>::from_fn(k, k, |a, b| m[(inside[a], inside[b])]);
             if let Some(inv) = sub(&final_pass.jtj).try_inverse() {
-                let cov = &inv * sub(&meat) * &inv * (n_obs / dof);
+                let cov = &inv * sub(meat) * &inv * (n_obs / dof);
                 for (pi, &i) in inside.iter().enumerate() {
                     let v = cov[(pi, pi)];
                     if v.is_finite() && v >= 0.0 {

@@ -113,10 +113,12 @@ impl<'a> Problem<'a> {
         // Geometry in the table's order, and each sample's activity bucket.
         let mut ln_c = Vec::new();
         let mut ct: Option<CtGeometry> = None;
-        let mut bucket = vec![0usize; n];
+        let bucket: Vec<usize>;
         let never = BUCKETS + 1;
         match spec {
-            SpecKind::None => bucket.fill(never),
+            SpecKind::None => {
+                bucket = vec![never; n];
+            }
             SpecKind::Phong { lobe, .. } => {
                 let (lo, hi) = (PHONG_SPAN.0.ln(), PHONG_SPAN.1.ln());
                 let step = (hi - lo) / BUCKETS as f64;
@@ -128,18 +130,18 @@ impl<'a> Problem<'a> {
                         f64::NEG_INFINITY
                     }
                 });
-                for k in 0..n {
+                bucket = crate::par::map_collect(n, |k| {
                     // needed while f < F = NEGLIGIBLE / (−ln c); descending F
                     let l = ln_c[k];
-                    bucket[k] = if l == f64::NEG_INFINITY {
+                    if l == f64::NEG_INFINITY {
                         never
                     } else if l >= 0.0 {
                         0
                     } else {
                         let big_f = (NEGLIGIBLE / -l).ln();
                         ((hi - big_f) / step).floor().clamp(0.0, BUCKETS as f64) as usize
-                    };
-                }
+                    }
+                });
             }
             SpecKind::CookTorrance {
                 d,
@@ -150,17 +152,17 @@ impl<'a> Problem<'a> {
                 let (lo, hi) = (CT_SPAN.0.ln(), CT_SPAN.1.ln());
                 let step = (hi - lo) / BUCKETS as f64;
                 let skips = matches!(d, Distribution::Beckmann);
-                for k in 0..n {
+                bucket = crate::par::map_collect(n, |k| {
                     // Beckmann: needed while m > M = sqrt(tan²θh / NEGLIGIBLE); ascending M
-                    bucket[k] = if geo.q[k] == 0.0 {
+                    if geo.q[k] == 0.0 {
                         never
                     } else if !skips || geo.tan2_h[k] == 0.0 {
                         0
                     } else {
                         let big_m = (geo.tan2_h[k] / NEGLIGIBLE).sqrt().ln();
                         ((big_m - lo) / step).floor().clamp(0.0, BUCKETS as f64) as usize
-                    };
-                }
+                    }
+                });
                 ct = Some(geo);
             }
         }
@@ -574,7 +576,8 @@ fn ct_geometry(
         schlick: fixed_fresnel.is_none(),
     };
     let smith = !matches!(g, Masking::Vcavity);
-    for k in 0..n {
+    // (tan²θh, q, Fresnel factor) per sample, in parallel
+    let rows = crate::par::map_collect(n, |k| {
         let (wi, wv) = (p.wi(k), p.wv(k));
         let (mut t2, mut q, mut fr) = (0.0, 0.0, 0.0);
         if wi.z > 0.0 && wv.z > 0.0 {
@@ -597,13 +600,16 @@ fn ct_geometry(
                 Some(FixedFresnel::Conductor(eta, kk)) => fresnel::conductor(eta, kk, v_h),
             };
         }
-        geo.tan2_h.push(t2);
-        geo.q.push(q);
-        geo.fresnel.push(fr);
-        if smith {
-            geo.cos_i.push(wi.z);
-            geo.cos_v.push(wv.z);
-        }
+        [t2, q, fr]
+    });
+    for r in rows {
+        geo.tan2_h.push(r[0]);
+        geo.q.push(r[1]);
+        geo.fresnel.push(r[2]);
+    }
+    if smith {
+        geo.cos_i = p.wi_z.clone();
+        geo.cos_v = p.wv_z.clone();
     }
     geo
 }

@@ -303,9 +303,9 @@ const LOBE_CHOICE_SAMPLES: usize = 100_000;
 /// Fits `model` to `samples`.
 ///
 /// Options that `config.fixed` leaves open are chosen by the fit: for Phong
-/// without `lobe=…`, both lobes are fitted to (a stride subsample of at most
-/// 10⁵ rows of) the table and the one with the lower error is used, with a
-/// note saying so. Other options take their defaults (Beckmann, V-cavity,
+/// without `lobe=…`, the coarse scan over f runs for both lobes on (a stride
+/// subsample of at most 10⁵ rows of) the table and the lobe with the lower
+/// error is fitted, with a note saying so. Other options take their defaults (Beckmann, V-cavity,
 /// Schlick, energy normalisation).
 ///
 /// # Errors
@@ -326,43 +326,51 @@ pub fn fit(samples: &SampleSet, model: ModelKind, config: &FitConfig) -> Result<
         } else {
             samples.clone()
         };
-        let mut trial = Vec::new();
+        // The scan of each lobe on the subsample decides; then one fit.
+        let norm = config.fixed.option("norm", Norm::Energy, choices("norm"), parse_norm)?;
+        let mut errs = Vec::new();
         for lobe in [Lobe::Mirror, Lobe::Halfway] {
-            let mut c = config.clone();
-            c.fixed
-                .set("lobe", crate::models::Value::Word(lobe.name().into()));
-            let r = fit_with_options(&sub, model, &c, start)?;
-            trial.push((lobe, r));
+            errs.push((lobe, scan_error(&sub, lobe, norm, config)?));
         }
-        let (best, other) = if trial[1].1.error.metric_rmse < trial[0].1.error.metric_rmse {
-            (1, 0)
-        } else {
-            (0, 1)
-        };
-        let lobe = trial[best].0;
+        let (best, other) = if errs[1].1 < errs[0].1 { (errs[1], errs[0]) } else { (errs[0], errs[1]) };
+        let rmse = |sse: f64| (sse / (sub.weight().iter().sum::<f64>() * sub.channels().len() as f64).max(f64::MIN_POSITIVE)).sqrt();
         let note = format!(
-            "lobe={} chosen: metric RMSE {:.4e} against {:.4e} for lobe={} on {} rows",
-            lobe.name(),
-            trial[best].1.error.metric_rmse,
-            trial[other].1.error.metric_rmse,
-            trial[other].0.name(),
+            "lobe={} chosen: scan RMSE {:.4e} against {:.4e} for lobe={} on {} rows",
+            best.0.name(),
+            rmse(best.1),
+            rmse(other.1),
+            other.0.name(),
             sub.len()
         );
         let mut c = config.clone();
-        c.fixed
-            .set("lobe", crate::models::Value::Word(lobe.name().into()));
-        let (mut report, pre) = if stride > 1 {
-            let evaluations: u64 = trial.iter().map(|t| t.1.evaluations).sum();
-            (fit_with_options(samples, model, &c, start)?, evaluations)
-        } else {
-            (trial.swap_remove(best).1, trial[0].1.evaluations)
-        };
-        report.evaluations += pre;
+        c.fixed.set("lobe", crate::models::Value::Word(best.0.name().into()));
+        let mut report = fit_with_options(samples, model, &c, start)?;
+        report.evaluations += 2 * config.scan_points.max(3) as u64;
         report.notes.insert(0, note);
         report.seconds = start.elapsed().as_secs_f64();
         return Ok(report);
     }
     fit_with_options(samples, model, config, start)
+}
+
+/// The smallest error of the coarse scan of a Phong lobe over f (with the
+/// fixed coefficients of `config`), for choosing the lobe.
+fn scan_error(samples: &SampleSet, lobe: Lobe, norm: Norm, config: &FitConfig) -> Result<f64> {
+    let ch = samples.channels();
+    let obj = Objective {
+        problem: Problem::new(samples, config.metric, SpecKind::Phong { lobe, norm }),
+        model: ModelKind::Phong,
+        rho_d: fixed_channels(&config.fixed, "rho_d", ch)?,
+        rho_s: fixed_channels(&config.fixed, "rho_s", ch)?,
+        f0_fixed: None,
+        schlick: false,
+        evaluations: AtomicU64::new(0),
+    };
+    let (lo, hi) = (config.f_range.0.ln(), config.f_range.1.ln());
+    let n = config.scan_points.max(3);
+    Ok((0..n)
+        .map(|i| obj.linear((lo + (hi - lo) * i as f64 / (n - 1) as f64).exp()).sse)
+        .fold(f64::INFINITY, f64::min))
 }
 
 /// [`fit`] with every option either fixed or at its default.
