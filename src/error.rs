@@ -64,13 +64,12 @@ pub enum Error {
         reason: String,
     },
     /// An I/O error on a named file.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {cause}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
-        /// The underlying error.
-        #[source]
-        source: std::io::Error,
+        /// The underlying error (in the message; not repeated as a source).
+        cause: std::io::Error,
     },
     /// An output file exists and overwriting was not asked for.
     #[error("{}: file exists (use --force to overwrite)", .0.display())]
@@ -105,7 +104,7 @@ impl Error {
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         Error::Io {
             path: path.into(),
-            source,
+            cause: source,
         }
     }
 }

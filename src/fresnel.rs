@@ -41,7 +41,19 @@ pub fn conductor(eta: f64, k: f64, cos_i: f64) -> f64 {
     let k2 = k * k;
     let t0 = eta2 - k2 - s2;
     let a2pb2 = (t0 * t0 + 4.0 * eta2 * k2).max(0.0).sqrt();
-    let a = (0.5 * (a2pb2 + t0)).max(0.0).sqrt();
+    // a² = (a2pb2 + t0)/2, which cancels when t0 < 0 (η ≪ k); then use the
+    // equal form 2η²k²/(a2pb2 − t0)
+    let a2 = if t0 >= 0.0 {
+        0.5 * (a2pb2 + t0)
+    } else {
+        let den = a2pb2 - t0;
+        if den > 0.0 {
+            2.0 * eta2 * k2 / den
+        } else {
+            0.0
+        }
+    };
+    let a = a2.max(0.0).sqrt();
     let t1 = a2pb2 + c2;
     let t2 = 2.0 * c * a;
     let rs = if t1 + t2 > 0.0 {

@@ -6,8 +6,11 @@
 //! ∫ D(h) cos θh dω = 1, and [`Distribution::lambda`] Smith's Λ, from which
 //! G1 = 1/(1 + Λ).
 //!
-//! Guards follow pbrt-v4: D is 0 where cos⁴θh < 1e-16 or tan²θh is infinite,
-//! and the roughness must be > 0 (the models clamp it to ≥ 1e-7).
+//! Guards: Beckmann's D is 0 where cos⁴θh < 1e-16 (pbrt-v4's guard; the
+//! value there is below e^−10⁶ anyway); GGX needs none in the form used here.
+//! Smith's Λ is carried as cos θ·Λ, which stays finite at the horizon, so the
+//! masking terms keep their grazing limits. The roughness must be > 0 (the
+//! models clamp it to ≥ 1e-7).
 
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -26,67 +29,85 @@ pub enum Distribution {
 
 impl Distribution {
     /// D(h) for cos θh = `cos_h` and roughness `m` > 0.
+    ///
+    /// Beckmann is evaluated in log-space and is 0 where cos⁴θh < 10⁻¹⁶ (there
+    /// exp(−tan²θh/m²) < e^−10⁶ for every accepted m ≤ 10). GGX is written as
+    /// m²/(π (m² cos²θh + sin²θh)²), which has no 1/cos⁴θh and keeps its tail
+    /// up to the horizon.
     #[inline]
     #[must_use]
     pub fn d(self, cos_h: f64, m: f64) -> f64 {
-        let c2 = cos_h * cos_h;
-        let c4 = c2 * c2;
-        if cos_h <= 0.0 || c4 < 1e-16 {
+        if cos_h <= 0.0 {
             return 0.0;
         }
-        let tan2 = (1.0 - c2).max(0.0) / c2;
+        let c2 = (cos_h * cos_h).min(1.0);
         let m2 = m * m;
         match self {
             Distribution::Beckmann => {
-                // log-space: the exponent underflows to exactly 0 for sharp lobes,
-                // never 0·∞.
+                let c4 = c2 * c2;
+                if c4 < 1e-16 {
+                    return 0.0;
+                }
+                let tan2 = (1.0 - c2) / c2;
+                // log-space: the exponent underflows to exactly 0 for sharp
+                // lobes, never 0·∞
                 (-tan2 / m2 - (PI * m2 * c4).ln()).exp()
             }
             Distribution::Ggx => {
-                let t = m2 + tan2;
-                m2 / (PI * c4 * t * t)
+                let t = m2 * c2 + (1.0 - c2);
+                m2 / (PI * t * t)
             }
+        }
+    }
+
+    /// Smith's Λ scaled by cos θ: L = cos θ · Λ(θ), finite down to the
+    /// horizon (where Λ itself diverges); see [`Distribution::lambda`].
+    ///
+    /// With s = sin θ, c = cos θ:
+    /// Beckmann L = (c (erf(a) − 1) + m s e^(−a²)/√π)/2, a = c/(m s);
+    /// GGX L = (√(c² + m² s²) − c)/2.
+    #[inline]
+    #[must_use]
+    pub fn lambda_scaled(self, cos_t: f64, m: f64) -> f64 {
+        if cos_t >= 1.0 {
+            return 0.0;
+        }
+        let c = cos_t.max(0.0);
+        let s = (1.0 - c * c).max(0.0).sqrt();
+        match self {
+            Distribution::Beckmann => {
+                if c > 26.0 * m * s {
+                    // a > 26: erfc(a) and e^(−a²) are below 1e-300
+                    return 0.0;
+                }
+                let a = c / (m * s);
+                0.5 * (-c * libm::erfc(a) + m * s * (-a * a).exp() / PI.sqrt())
+            }
+            Distribution::Ggx => 0.5 * ((c * c + m * m * s * s).sqrt() - c),
         }
     }
 
     /// Smith's Λ for a direction with cos θ = `cos_t` (exact forms).
     ///
     /// Beckmann: Λ = (erf(a) − 1)/2 + exp(−a²)/(2a√π), a = 1/(m tan θ).
-    /// GGX: Λ = (√(1 + m² tan²θ) − 1)/2.
+    /// GGX: Λ = (√(1 + m² tan²θ) − 1)/2. Infinite at and below the horizon.
     #[inline]
     #[must_use]
     pub fn lambda(self, cos_t: f64, m: f64) -> f64 {
         if cos_t <= 0.0 {
             return f64::INFINITY;
         }
-        let c2 = cos_t * cos_t;
-        let tan2 = (1.0 - c2).max(0.0) / c2;
-        if tan2 == 0.0 {
-            return 0.0;
-        }
-        match self {
-            Distribution::Beckmann => {
-                let a = 1.0 / (m * tan2.sqrt());
-                if a > 26.0 {
-                    // erfc(a) and exp(-a²) are below 1e-300: Λ is 0 to double precision.
-                    return 0.0;
-                }
-                0.5 * (-libm::erfc(a) + (-a * a).exp() / (a * PI.sqrt()))
-            }
-            Distribution::Ggx => 0.5 * ((1.0 + m * m * tan2).sqrt() - 1.0),
-        }
+        self.lambda_scaled(cos_t, m) / cos_t
     }
 
-    /// Smith's G1 = 1/(1 + Λ) for one direction.
+    /// Smith's G1 = 1/(1 + Λ) = cos θ/(cos θ + L) for one direction.
     #[inline]
     #[must_use]
     pub fn g1(self, cos_t: f64, m: f64) -> f64 {
-        let l = self.lambda(cos_t, m);
-        if l.is_infinite() {
-            0.0
-        } else {
-            1.0 / (1.0 + l)
+        if cos_t <= 0.0 {
+            return 0.0;
         }
+        cos_t / (cos_t + self.lambda_scaled(cos_t, m))
     }
 
     /// The name used in parameters and reports (`beckmann`, `ggx`).
@@ -129,12 +150,41 @@ impl Masking {
             }
             Masking::Smith => d.g1(cos_i, m) * d.g1(cos_v, m),
             Masking::SmithCorrelated => {
-                let l = d.lambda(cos_i, m) + d.lambda(cos_v, m);
-                if l.is_infinite() {
-                    0.0
-                } else {
-                    1.0 / (1.0 + l)
+                if cos_i <= 0.0 || cos_v <= 0.0 {
+                    return 0.0;
                 }
+                let (li, lv) = (d.lambda_scaled(cos_i, m), d.lambda_scaled(cos_v, m));
+                cos_i * cos_v / (cos_i * cos_v + li * cos_v + lv * cos_i)
+            }
+        }
+    }
+
+    /// G/(4 cos θi cos θv), the factor of the Cook–Torrance lobe, in forms
+    /// that stay finite as the cosines go to 0 (the Smith terms cancel the
+    /// cosines analytically; V-cavity's min is taken term by term).
+    #[inline]
+    #[must_use]
+    pub fn g_over_4cos(self, d: Distribution, m: f64, cos_i: f64, cos_v: f64, cos_h: f64, v_h: f64) -> f64 {
+        if cos_i <= 0.0 || cos_v <= 0.0 {
+            return 0.0;
+        }
+        match self {
+            Masking::Vcavity => {
+                if v_h <= 0.0 {
+                    return 0.0;
+                }
+                // min(1, 2(n·h)(n·v)/(v·h), 2(n·h)(n·l)/(v·h)) / (4 cos θi cos θv)
+                let k = cos_h / (2.0 * v_h);
+                (0.25 / cos_i / cos_v).min(k / cos_i).min(k / cos_v)
+            }
+            // G1(i) G1(v) / (4 ci cv) = 1 / (4 (ci + Li)(cv + Lv))
+            Masking::Smith => {
+                0.25 / ((cos_i + d.lambda_scaled(cos_i, m)) * (cos_v + d.lambda_scaled(cos_v, m)))
+            }
+            // 1 / ((1 + Λi + Λv) 4 ci cv) = 1 / (4 (ci cv + Li cv + Lv ci))
+            Masking::SmithCorrelated => {
+                let (li, lv) = (d.lambda_scaled(cos_i, m), d.lambda_scaled(cos_v, m));
+                0.25 / (cos_i * cos_v + li * cos_v + lv * cos_i)
             }
         }
     }

@@ -355,7 +355,6 @@ fn empty_query_table_prints_the_header() {
 /// "error: /tmp/x.csv: No such file or directory (os error 2): No such file or
 /// directory (os error 2)".
 #[test]
-#[ignore = "BUG (cosmetic): src/error.rs Error::Io prints its source in Display and again as the #[source] chain; the missing-file message repeats the OS error"]
 fn missing_file_message_is_not_repeated() {
     let dir = tempfile::tempdir().unwrap();
     let missing = dir.path().join("no_such_file.csv");

@@ -710,7 +710,6 @@ fn cook_torrance_builder_and_parser_agree_on_options() {
 /// F0/π inside the accepted domain. (For Beckmann the exact value is 0: the
 /// exp(−tan²θh/m²) factor underflows, so only GGX is affected.)
 #[test]
-#[ignore = "BUG: src/microfacet.rs Distribution::d zeroes GGX D where cos⁴θh < 1e-16; the exact GGX lobe at grazing retro-reflection is F0/π (Smith), F0·m²/(2π) (V-cavity), the library returns 0"]
 fn ggx_grazing_retro_reflection_keeps_its_tail() {
     let (m, f0) = (0.5, 1.0);
     for (g, want) in [

@@ -431,7 +431,6 @@ fn extremes_at_normal_incidence_have_their_closed_form() {
 /// `Distribution::lambda`), so Λ = +inf and G1 = 0; below z ≈ 1e-162 also
 /// |ωi + ωv|² underflows in `CookTorrance::lobe` (h = hs/|hs| is NaN/inf, D = 0).
 #[test]
-#[ignore = "BUG: src/microfacet.rs Distribution::lambda computes tan²θ = (1−c²)/c², which overflows for cos θ ≲ 1e-154 (vector form only): Smith Cook–Torrance at a grazing mirror pair drops from its finite limit (625 for Beckmann m=0.2) to 0"]
 fn smith_vector_form_keeps_its_grazing_limit() {
     for d in ["beckmann", "ggx"] {
         let m = Material::from_args(
@@ -460,7 +459,6 @@ fn smith_vector_form_keeps_its_grazing_limit() {
 /// (|ωi + ωv|² underflows). The trait promises "finite for every input"; only a
 /// floor on the cosines or a clamp of the result can keep that promise.
 #[test]
-#[ignore = "BUG (contract): src/models/cook_torrance.rs CookTorrance::lobe returns +inf for V-cavity at a grazing mirror pair with cos θ = 1e-155 (the exact value, ∝ 1/cos², exceeds f64); the Brdf trait promises finite values"]
 fn vcavity_vector_form_is_finite_for_tiny_positive_z() {
     let m = Material::from_args("cook-torrance", "rho_d=0,rho_s=1,m=0.2,g=vcavity,f0=1").unwrap();
     for z in [1e-140f64, 1e-155, 1e-160] {

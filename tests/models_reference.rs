@@ -270,7 +270,6 @@ fn complex_fresnel_is_sane() {
 /// Fresnel term is well conditioned in η and θ there (F ≈ 1 − O(η)), so a
 /// stable evaluation reaches ~1e-15: tolerance 1e-13 relative.
 #[test]
-#[ignore = "BUG: src/fresnel.rs conductor() loses ≈2e-16/η relative to cancellation in a = sqrt(0.5(a2pb2 + t0)) for η ≪ k (2.2e-10 at η=1e-6, k=0.3, cos=0.585)"]
 fn conductor_fresnel_is_accurate_for_tiny_eta() {
     for eta in [1e-6, 1e-5, 1e-4, 1e-3] {
         for k in [0.3, 1.0, 3.0] {

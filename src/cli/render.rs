@@ -2,7 +2,7 @@
 
 use anyhow::Context;
 use brdfkit::render::seed::{seed_figure_paths, seed_figures_sized};
-use brdfkit::render::{render_brdf_sphere, SphereOptions};
+use brdfkit::render::{render_brdf_sphere, render_material_sphere, SphereOptions};
 use brdfkit::{Error, Material};
 use std::path::{Path, PathBuf};
 
@@ -17,11 +17,19 @@ Examples:
 
 MAT.json is a material, e.g.
   {\"model\": \"phong\", \"params\": {\"rho_d\": [0.5, 0.1, 0.1], \"rho_s\": 0.4, \"f\": 60}}
+a spectral one, e.g.
+  {\"model\": \"lambert\", \"params\": {\"rho_d\":
+    {\"lambda_nm\": [400, 500, 600, 700], \"values\": [0.1, 0.2, 0.6, 0.8]}}}
 or the output of `brdfkit fit --json` (its \"material\" field is rendered).
 With --material, OUT names the PNG and its EXR twin: `-o phong.png`,
 `-o phong.exr` and `-o phong` all write phong.png (8-bit sRGB) and phong.exr
 (linear f32). The sphere (--size pixels, 256 by default) is seen from +z under a
-key and a fill light; the BRDF is evaluated at 610, 550 and 465 nm for r, g, b.
+key and a fill light. A spectral material (any coefficient sampled over
+wavelength, as spectral fits are) is rendered through the CIE 1931
+colour-matching functions under D65 light: R at 380, 390, ..., 780 nm and its
+own wavelengths, integrated to XYZ, then linear sRGB (a white Lambertian comes
+out as the RGB path's white). Other materials, and spectral ones with
+--rgb-approx, are evaluated at 610, 550 and 465 nm for r, g, b.
 
 With --seed-figures, OUT is a directory (created if missing) that receives the
 lecture's rows of spheres, one PNG and one EXR per row: ambient coefficient
@@ -46,6 +54,10 @@ pub struct Args {
     /// Samples per pixel along each axis, for antialiasing (--material only).
     #[arg(long, value_name = "N", default_value_t = 2)]
     supersample: usize,
+    /// Render a spectral material at 610, 550 and 465 nm for r, g, b instead
+    /// of through the CIE 1931 matching functions (--material only).
+    #[arg(long)]
+    rgb_approx: bool,
     /// Overwrite existing files.
     #[arg(long)]
     force: bool,
@@ -137,7 +149,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         supersample: args.supersample,
         ..SphereOptions::default()
     };
-    let img = render_brdf_sphere(material.as_brdf(), &opts);
+    let img = if args.rgb_approx {
+        render_brdf_sphere(material.as_brdf(), &opts)
+    } else {
+        // Spectral materials through the matching functions under D65,
+        // others at the representative wavelengths.
+        render_material_sphere(&material, &opts)
+    };
     img.write_png(&png, args.force)?;
     println!("{}", png.display());
     img.write_exr(&exr, args.force)?;

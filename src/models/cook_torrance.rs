@@ -299,10 +299,18 @@ impl CookTorrance {
         }
     }
 
-    /// The specular factor F·D·G/(4 cos θi cos θv) without ρs.
+    /// The specular factor F·D·G/(4 cos θi cos θv) without ρs, capped at
+    /// `f64::MAX` (V-cavity's exact value grows as 1/cos² at a grazing mirror
+    /// pair and leaves the f64 range below cos θ ≈ 1e-154).
     #[inline(always)]
     fn lobe(&self, fr: FresnelAt, m: f64, wi: DVec3, wv: DVec3) -> f64 {
-        let hs = wi + wv;
+        let mut hs = wi + wv;
+        let len2 = hs.length_squared();
+        if len2 < 1e-200 {
+            // a grazing mirror pair: rescale before normalising so the
+            // squared length does not underflow
+            hs /= hs.abs().max_element();
+        }
         // both z > 0 here, so |hs| > 0
         let h = hs / hs.length();
         let cos_h = h.z;
@@ -311,11 +319,11 @@ impl CookTorrance {
             return 0.0;
         }
         let v_h = wv.dot(h).clamp(0.0, 1.0);
-        let g = self.g.g(self.d, m, wi.z, wv.z, cos_h, v_h);
+        let g = self.g.g_over_4cos(self.d, m, wi.z, wv.z, cos_h, v_h);
         if g == 0.0 {
             return 0.0;
         }
-        fr.eval(v_h) * d * g / (4.0 * wi.z * wv.z)
+        (fr.eval(v_h) * d * g).min(f64::MAX)
     }
 }
 

@@ -28,7 +28,7 @@ pub const CHROMATICITY_SIZE: (u32, u32) = (720, 780);
 
 /// The wavelengths (nm) labelled along the locus.
 pub const LOCUS_LABELS_NM: [f64; 13] = [
-    400.0, 460.0, 470.0, 480.0, 490.0, 500.0, 510.0, 520.0, 540.0, 560.0, 580.0, 600.0, 700.0,
+    450.0, 470.0, 480.0, 490.0, 500.0, 510.0, 520.0, 540.0, 560.0, 580.0, 600.0, 620.0, 700.0,
 ];
 
 /// The x range of the axes.
@@ -98,7 +98,23 @@ impl Diagram<'_> {
             .build_cartesian_2d(X_RANGE.0..X_RANGE.1, Y_RANGE.0..Y_RANGE.1)
             .map_err(e)?;
 
-        // The fill, under everything else.
+        {
+            let mut mesh = chart.configure_mesh();
+            mesh.light_line_style(RGBColor(240, 240, 240))
+                .bold_line_style(RGBColor(215, 215, 215));
+            if text {
+                mesh.x_desc("x")
+                    .y_desc("y")
+                    .label_style((font::FAMILY, 13))
+                    .x_label_formatter(&|v| format!("{v:.1}"))
+                    .y_label_formatter(&|v| format!("{v:.1}"));
+            } else {
+                mesh.disable_x_axis().disable_y_axis();
+            }
+            mesh.draw().map_err(e)?;
+        }
+
+        // The fill, over the grid and under everything else.
         let mut cells = Vec::new();
         let (nx, ny) = (
             ((X_RANGE.1 - X_RANGE.0) / cell).ceil() as usize,
@@ -119,22 +135,6 @@ impl Diagram<'_> {
             }
         }
         chart.draw_series(cells).map_err(e)?;
-
-        {
-            let mut mesh = chart.configure_mesh();
-            mesh.light_line_style(RGBColor(235, 235, 235))
-                .bold_line_style(RGBColor(210, 210, 210));
-            if text {
-                mesh.x_desc("x")
-                    .y_desc("y")
-                    .label_style((font::FAMILY, 13))
-                    .x_label_formatter(&|v| format!("{v:.1}"))
-                    .y_label_formatter(&|v| format!("{v:.1}"));
-            } else {
-                mesh.disable_x_axis().disable_y_axis();
-            }
-            mesh.draw().map_err(e)?;
-        }
 
         // The locus and the line of purples.
         let ann = chart

@@ -15,6 +15,7 @@
 //! | `sphere_data.{png,exr}` | the data's own sphere (only for a tabulated BRDF) |
 //! | `sphere_MODEL_SOLVER.{png,exr}` | each fit's sphere |
 //! | `colours.png` | the colours of spectral ρd, ρs under D65 (spectral data only) |
+//! | `chromaticity.{svg,png}` | CIE 1931 xy diagram of those colours (spectral data only) |
 //! | `fits.json` | the fit reports (feature `json`) |
 //!
 //! The EXR spheres hold linear radiance (lights of irradiance ≈ π, see
@@ -22,16 +23,23 @@
 //! one exposure, a power of two chosen so the reference sphere (the data's,
 //! else the best fit's) has its 99th-percentile channel value near 0.8, then
 //! sRGB-encoded. The exposure is stated in the report.
+//!
+//! Spectral data: the fits' spheres (their coefficients are sampled
+//! spectra) and the data's own sphere integrate R(λ) against the CIE 1931
+//! matching functions under D65 light ([`crate::render::spectral`]), rather
+//! than sampling three wavelengths.
 
 use crate::brdf::Brdf;
 use crate::colour::{decode_srgb, spectrum_summary, ColourSummary, Illuminant};
 use crate::fit::{FitReport, ParamValue};
+use crate::render::chromaticity::{chromaticity_diagram, chromaticity_paths};
 use crate::render::font;
 use crate::render::image::{grid, GridOptions, Image};
 use crate::render::plot::{
     error_vs_time, final_error_vs_time, fit_label, incidence_plane_slices, plot_paths,
     polar_slices, slice_angles, PolarScale,
 };
+use crate::render::spectral::{render_material_sphere, render_spectral_sphere, SpectralRgb};
 use crate::render::sphere::{render_brdf_sphere, sphere_normal, SphereOptions};
 use crate::spectrum::Channels;
 use crate::{Error, Material, Result, SampleSet, Spectrum};
@@ -149,7 +157,8 @@ fn sphere_stems(ranked: &[&FitReport]) -> Vec<String> {
 
 /// Every file [`write_compare_report_with`] writes for these inputs.
 ///
-/// `colours.png` (the colours of spectral coefficients) is listed only when
+/// `colours.png` (the colours of spectral coefficients) and
+/// `chromaticity.{svg,png}` (their chromaticity diagram) are listed only when
 /// `spectral`.
 #[must_use]
 pub fn report_files(
@@ -162,6 +171,7 @@ pub fn report_files(
     let mut out = vec![dir.join("report.md")];
     if spectral {
         out.push(dir.join("colours.png"));
+        out.extend(chromaticity_paths(&dir.join("chromaticity")));
     }
     if opts.html {
         out.push(dir.join("report.html"));
@@ -329,7 +339,8 @@ pub fn write_compare_report_with(
         }
     }
     let order = rank_order(reports);
-    let total = 5 + reports.len() + usize::from(tabulated.is_some());
+    let spectral = matches!(data.channels(), Channels::Spectral(_));
+    let total = 5 + reports.len() + usize::from(tabulated.is_some()) + usize::from(spectral);
     let mut done = 0;
     let mut step = |what: &str, done: &mut usize| {
         *done += 1;
@@ -376,10 +387,17 @@ pub fn write_compare_report_with(
             supersample: opts.data_supersample.max(1),
             ..sopts.clone()
         };
+        // A spectral table through the matching functions, one evaluation
+        // per band (it is linear in λ between them).
+        let img = if spectral {
+            render_spectral_sphere(t, &dopts, &SpectralRgb::for_channels(data.channels()))
+        } else {
+            render_brdf_sphere(t, &dopts)
+        };
         spheres.push(Rendered {
             stem: "sphere_data".into(),
             label: "data".into(),
-            img: render_brdf_sphere(t, &dopts),
+            img,
         });
         step("data sphere", &mut done);
     }
@@ -388,7 +406,7 @@ pub fn write_compare_report_with(
         spheres.push(Rendered {
             stem,
             label: format!("{}. {}", k + 1, fit_label(r)),
-            img: render_brdf_sphere(r.material.as_brdf(), &sopts),
+            img: render_material_sphere(&r.material, &sopts),
         });
         step(&format!("sphere of {}", fit_label(r)), &mut done);
     }
@@ -438,6 +456,14 @@ pub fn write_compare_report_with(
     };
     if !doc.colours.is_empty() {
         write_colours_image(&doc.colours, &dir.join("colours.png"), force)?;
+    }
+    if spectral {
+        chromaticity_diagram(
+            &chromaticity_points(&doc.colours),
+            &dir.join("chromaticity"),
+            force,
+        )?;
+        step("chromaticity diagram", &mut done);
     }
     let md_path = dir.join("report.md");
     crate::io::write_new_bytes(&md_path, force, doc.markdown().as_bytes())?;
@@ -490,6 +516,21 @@ fn coefficient_colours(data: &SampleSet, ranked: &[FitReport]) -> Vec<Coefficien
             }
         })
         .collect()
+}
+
+/// The points of the chromaticity diagram: each fit's ρd and ρs (as
+/// `RANK. MODEL / SOLVER ρd`), leaving out black coefficients, which have no
+/// chromaticity.
+fn chromaticity_points(colours: &[CoefficientColours]) -> Vec<(String, [f64; 2])> {
+    let mut out = Vec::new();
+    for c in colours {
+        for (name, col) in [("ρd", Some(&c.rho_d)), ("ρs", c.rho_s.as_ref())] {
+            if let Some(col) = col.filter(|col| col.xyz.iter().sum::<f64>() > 1e-12) {
+                out.push((format!("{} {name}", c.label), col.xy));
+            }
+        }
+    }
+    out
 }
 
 /// One swatch pair per fit (ρd left, ρs right), labelled.
@@ -600,7 +641,7 @@ impl Doc<'_> {
         }
         if matches!(self.data.channels(), Channels::Spectral(_)) {
             out.push(
-                "Spectral data: the spheres take r, g, b from R at 610, 550 and 465 nm; the coefficient colours above integrate the whole spectrum under D65."
+                "Spectral data: the spheres integrate R(λ) against the CIE 1931 colour-matching functions under D65 light (the data's sphere at its own bands, the fits' at 380–780 nm every 10 nm and their own bands), as do the coefficient colours above."
                     .into(),
             );
         }
@@ -690,6 +731,10 @@ impl Doc<'_> {
             let _ = writeln!(
                 s,
                 "![coefficient colours](colours.png) (each fit: ρd left, ρs right)\n"
+            );
+            let _ = writeln!(
+                s,
+                "![chromaticity diagram](chromaticity.png) ([SVG](chromaticity.svg)): the CIE 1931 xy chromaticities of the coefficients above, with the spectral locus, the sRGB gamut and the D65 white point.\n"
             );
             let _ = writeln!(s, "| fit | ρd | ρs |\n|---|---|---|");
             for c in &self.colours {
@@ -795,6 +840,10 @@ impl Doc<'_> {
                 );
             }
             let _ = writeln!(s, "</table>");
+            let _ = writeln!(
+                s,
+                "<p><img src=\"chromaticity.svg\" alt=\"chromaticity diagram\"></p>\n<p>The CIE 1931 xy chromaticities of the coefficients above, with the spectral locus, the sRGB gamut and the D65 white point (<a href=\"chromaticity.png\">PNG</a>).</p>"
+            );
         }
         let notes = self.notes();
         if !notes.is_empty() {

@@ -20,14 +20,16 @@
 //! k = 1/∫ S ȳ dλ (CIE 015:2018, white at Y = 1 — the same convention as
 //! [`crate::colour::reflectance_to_xyz`] and the report's coefficient
 //! colours). So a reflectance that is the same at every wavelength, R = c,
-//! maps to c · XYZ(D65) and to linear sRGB c · (1.0002, 1.0000, 0.9998):
+//! maps to c · XYZ(D65) and to linear sRGB c · (1.00001, 1.00008, 0.99982):
 //! sRGB's white *is* D65, and only the standard's rounding of the white
 //! point to (0.3127, 0.3290) and of its matrix to four decimals leave the
 //! 2 × 10⁻⁴. A white Lambertian sphere (R = 1/π) under irradiance I thus
 //! renders as (1, 1, 1) · I cos θi / π, the same as the RGB path
-//! ([`rgb_at_representative_wavelengths`](crate::render::sphere::rgb_at_representative_wavelengths)) to 0.03 %; a grey one is the same
-//! grey; a coloured one has its colorimetric colour (the swatch colour of
-//! [`crate::colour::spectrum_summary`]), not the colour of three samples.
+//! ([`rgb_at_representative_wavelengths`]) to 0.02 %; a grey one is the
+//! same grey; a coloured one has its colorimetric colour (the swatch colour
+//! of [`crate::colour::spectrum_summary`]), not the colour of three samples.
+//!
+//! [`rgb_at_representative_wavelengths`]: crate::render::sphere::rgb_at_representative_wavelengths
 //!
 //! # Which wavelengths, and the weights
 //! R is evaluated at a list of wavelengths λ₀ < λ₁ < … < λₙ — by default
@@ -168,8 +170,8 @@ impl SpectralRgb {
             out.xyz_weights.push(xyz);
         }
         if out.wavelengths.is_empty() {
-            // Everything outside the visible: keep one wavelength of weight
-            // zero so that evaluation stays well defined (black).
+            // Not reached (the first and last hats extend over the visible
+            // range), but keep the mapping well defined: black.
             out.wavelengths.push(l[0]);
             out.weights.push([0.0; 3]);
             out.xyz_weights.push([0.0; 3]);
@@ -280,8 +282,9 @@ impl SpectralRgb {
 
 /// Linear sRGB of `brdf` for the direction pair (ωi, ωv) integrated over
 /// 380–780 nm (10 nm) under D65, by [`SpectralRgb::standard`]; a drop-in
-/// replacement for [`rgb_at_representative_wavelengths`](crate::render::sphere::rgb_at_representative_wavelengths) as the hook of
-/// [`render_brdf_sphere_with`].
+/// replacement for
+/// [`rgb_at_representative_wavelengths`](crate::render::sphere::rgb_at_representative_wavelengths)
+/// as the hook of [`render_brdf_sphere_with`].
 #[must_use]
 pub fn spectral_rgb(brdf: &dyn Brdf, wi: DVec3, wv: DVec3) -> [f64; 3] {
     SpectralRgb::standard().rgb(brdf, wi, wv)
@@ -397,7 +400,14 @@ mod tests {
         assert!(SpectralRgb::new(&[f64::NAN], Illuminant::D65).is_err());
         let m = SpectralRgb::new(&[100.0, 200.0, 550.0, 1000.0, 1100.0], Illuminant::D65).unwrap();
         assert_eq!(m.wavelengths(), &[200.0, 550.0, 1000.0]);
-        let dark = SpectralRgb::new(&[100.0, 200.0], Illuminant::D65).unwrap();
-        assert_eq!(dark.rgb_of(|_| 1.0), [0.0; 3]);
+        // Beyond the last wavelength R is its end value, so 200 nm stands
+        // for the whole visible range.
+        let ends = SpectralRgb::new(&[100.0, 200.0], Illuminant::D65).unwrap();
+        assert_eq!(ends.wavelengths(), &[200.0]);
+        let w = ends.rgb_of(|_| 1.0);
+        let s = SpectralRgb::standard().rgb_of(|_| 1.0);
+        for c in 0..3 {
+            assert!((w[c] - s[c]).abs() < 1e-12, "{w:?} {s:?}");
+        }
     }
 }
