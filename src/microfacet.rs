@@ -164,7 +164,15 @@ impl Masking {
     /// cosines analytically; V-cavity's min is taken term by term).
     #[inline]
     #[must_use]
-    pub fn g_over_4cos(self, d: Distribution, m: f64, cos_i: f64, cos_v: f64, cos_h: f64, v_h: f64) -> f64 {
+    pub fn g_over_4cos(
+        self,
+        d: Distribution,
+        m: f64,
+        cos_i: f64,
+        cos_v: f64,
+        cos_h: f64,
+        v_h: f64,
+    ) -> f64 {
         if cos_i <= 0.0 || cos_v <= 0.0 {
             return 0.0;
         }

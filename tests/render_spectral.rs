@@ -329,8 +329,9 @@ mod report {
         // A spectral report refuses to overwrite an existing diagram.
         let d3 = tempfile::tempdir().unwrap();
         std::fs::write(d3.path().join("chromaticity.svg"), "x").unwrap();
-        let e = write_compare_report_with(d3.path(), &data, None, &reports, &opts, &mut |_, _, _| {})
-            .unwrap_err();
+        let e =
+            write_compare_report_with(d3.path(), &data, None, &reports, &opts, &mut |_, _, _| {})
+                .unwrap_err();
         assert!(matches!(e, Error::Exists(_)), "{e}");
         assert!(!d3.path().join("report.md").exists());
     }

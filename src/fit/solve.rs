@@ -327,13 +327,23 @@ pub fn fit(samples: &SampleSet, model: ModelKind, config: &FitConfig) -> Result<
             samples.clone()
         };
         // The scan of each lobe on the subsample decides; then one fit.
-        let norm = config.fixed.option("norm", Norm::Energy, choices("norm"), parse_norm)?;
+        let norm = config
+            .fixed
+            .option("norm", Norm::Energy, choices("norm"), parse_norm)?;
         let mut errs = Vec::new();
         for lobe in [Lobe::Mirror, Lobe::Halfway] {
             errs.push((lobe, scan_error(&sub, lobe, norm, config)?));
         }
-        let (best, other) = if errs[1].1 < errs[0].1 { (errs[1], errs[0]) } else { (errs[0], errs[1]) };
-        let rmse = |sse: f64| (sse / (sub.weight().iter().sum::<f64>() * sub.channels().len() as f64).max(f64::MIN_POSITIVE)).sqrt();
+        let (best, other) = if errs[1].1 < errs[0].1 {
+            (errs[1], errs[0])
+        } else {
+            (errs[0], errs[1])
+        };
+        let rmse = |sse: f64| {
+            (sse / (sub.weight().iter().sum::<f64>() * sub.channels().len() as f64)
+                .max(f64::MIN_POSITIVE))
+            .sqrt()
+        };
         let note = format!(
             "lobe={} chosen: scan RMSE {:.4e} against {:.4e} for lobe={} on {} rows",
             best.0.name(),
@@ -343,7 +353,8 @@ pub fn fit(samples: &SampleSet, model: ModelKind, config: &FitConfig) -> Result<
             sub.len()
         );
         let mut c = config.clone();
-        c.fixed.set("lobe", crate::models::Value::Word(best.0.name().into()));
+        c.fixed
+            .set("lobe", crate::models::Value::Word(best.0.name().into()));
         let mut report = fit_with_options(samples, model, &c, start)?;
         report.evaluations += 2 * config.scan_points.max(3) as u64;
         report.notes.insert(0, note);
@@ -369,7 +380,10 @@ fn scan_error(samples: &SampleSet, lobe: Lobe, norm: Norm, config: &FitConfig) -
     let (lo, hi) = (config.f_range.0.ln(), config.f_range.1.ln());
     let n = config.scan_points.max(3);
     Ok((0..n)
-        .map(|i| obj.linear((lo + (hi - lo) * i as f64 / (n - 1) as f64).exp()).sse)
+        .map(|i| {
+            obj.linear((lo + (hi - lo) * i as f64 / (n - 1) as f64).exp())
+                .sse
+        })
         .fold(f64::INFINITY, f64::min))
 }
 
@@ -701,9 +715,15 @@ fn fit_with_options(
     let mut colours = BTreeMap::new();
     if let Channels::Spectral(_) = &ch {
         use crate::colour::{spectrum_summary, Illuminant};
-        colours.insert("rho_d".to_string(), spectrum_summary(&coef(&lin.rho_d), Illuminant::D65));
+        colours.insert(
+            "rho_d".to_string(),
+            spectrum_summary(&coef(&lin.rho_d), Illuminant::D65),
+        );
         if model != ModelKind::Lambert {
-            colours.insert("rho_s".to_string(), spectrum_summary(&coef(&lin.rho_s), Illuminant::D65));
+            colours.insert(
+                "rho_s".to_string(),
+                spectrum_summary(&coef(&lin.rho_s), Illuminant::D65),
+            );
         }
     }
     let channels = match &ch {
