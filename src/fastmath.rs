@@ -44,12 +44,11 @@ pub fn exp(x: f64) -> f64 {
     let ki = (t.to_bits() as i64).wrapping_sub(SHIFTER.to_bits() as i64);
     let scale = f64::from_bits(((ki + 1023) as u64) << 52);
     let y = p * scale;
-    if x < -708.0 {
-        0.0
-    } else if x > 709.0 {
+    // selects, not branches (NaN falls through: the clamp and the polynomial
+    // propagate it)
+    let y = if x < -708.0 { 0.0 } else { y };
+    if x > 709.0 {
         f64::INFINITY
-    } else if x.is_nan() {
-        x
     } else {
         y
     }
