@@ -298,6 +298,20 @@ pub(crate) fn polish(
                 lambda *= 100.0;
                 continue;
             };
+            // the decrease the linear model predicts for this step:
+            // −(2 gᵀδ + δᵀAδ), g = Jᵀr; below 1e-15 of the error the fixed
+            // point is reached to working precision and a pass would only see
+            // rounding
+            let mut pred = 0.0;
+            for (pi, &i) in active.iter().enumerate() {
+                pred -= 2.0 * acc.jtr[i] * step[pi];
+                for (qi, &j) in active.iter().enumerate() {
+                    pred -= step[pi] * acc.jtj[(i, j)] * step[qi];
+                }
+            }
+            if !(pred > 1e-15 * acc.sse) {
+                break;
+            }
             let mut xn = x.clone();
             for (pi, &i) in active.iter().enumerate() {
                 let (lo, hi) = bounds(i);

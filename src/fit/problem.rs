@@ -193,11 +193,15 @@ impl<'a> Problem<'a> {
             }
         });
         let y: Vec<Vec<f64>> = samples.all_values().iter().map(|c| permute(c)).collect();
-        let wt = permute(samples.weight());
+        let weights = samples.weight();
+        // equal weights (the usual case) need no gather
+        let wt = match weights.first() {
+            Some(&w0) if weights.iter().all(|&x| x == w0) => vec![w0; n],
+            _ => permute(weights),
+        };
         let w = match metric {
-            Metric::L2 | Metric::Cosine => vec![(0..n)
-                .map(|k| metric.weight(wt[k], cos_i[k], 0.0, floor))
-                .collect()],
+            Metric::L2 => vec![wt.clone()],
+            Metric::Cosine => vec![crate::par::map_collect(n, |k| metric.weight(wt[k], cos_i[k], 0.0, floor))],
             Metric::Log | Metric::Relative => y
                 .iter()
                 .map(|yc| {
@@ -266,6 +270,63 @@ impl<'a> Problem<'a> {
             b.clamp(0.0, BUCKETS as f64)
         } as usize;
         self.bucket_start[b + 1]
+    }
+
+    /// A cheaper problem for the coarse scan: every sample that a lobe as
+    /// sharp as `sharp` (a Phong f or a Cook–Torrance m) still reaches — the
+    /// leading buckets — kept whole, and every `stride`-th of the others with
+    /// its weight multiplied by `stride`, so each sum is estimated without
+    /// bias and the samples that decide a sharp lobe are all there. Only the
+    /// Gram sums use it ([`Problem::grams`]); the polish always runs on the
+    /// full problem.
+    pub fn subsample(&self, sharp: f64, stride: usize) -> Problem<'a> {
+        let stride = stride.max(1);
+        let n = self.b0.len();
+        let keep_all = self.active_end(sharp);
+        let mut idx: Vec<usize> = (0..keep_all).collect();
+        idx.extend((keep_all..n).filter(|k| (k - keep_all) % stride == 0));
+        let scale: Vec<f64> = idx
+            .iter()
+            .map(|&k| if k < keep_all { 1.0 } else { stride as f64 })
+            .collect();
+        let pick = |v: &[f64]| idx.iter().map(|&k| v[k]).collect::<Vec<f64>>();
+        let pick_w = |v: &[f64]| idx.iter().zip(&scale).map(|(&k, s)| v[k] * s).collect::<Vec<f64>>();
+        // bucket boundaries of the kept samples (idx is increasing, so the
+        // bucket order is kept)
+        let bucket_start = self
+            .bucket_start
+            .iter()
+            .map(|&b| idx.partition_point(|&k| k < b))
+            .collect();
+        let spec = match &self.spec {
+            Specular::None => Specular::None,
+            Specular::Phong { ln_c, lobe, norm } => Specular::Phong {
+                ln_c: pick(ln_c),
+                lobe: *lobe,
+                norm: *norm,
+            },
+            Specular::CookTorrance(g) => Specular::CookTorrance(CtGeometry {
+                tan2_h: pick(&g.tan2_h),
+                q: pick(&g.q),
+                cos_i: if g.cos_i.is_empty() { Vec::new() } else { pick(&g.cos_i) },
+                cos_v: if g.cos_v.is_empty() { Vec::new() } else { pick(&g.cos_v) },
+                fresnel: pick(&g.fresnel),
+                ..g.clone()
+            }),
+        };
+        let mut sub = Problem {
+            samples: self.samples,
+            b0: pick(&self.b0),
+            y: self.y.iter().map(|c| pick(c)).collect(),
+            wt: pick_w(&self.wt),
+            cos_i: pick(&self.cos_i),
+            w: self.w.iter().map(|c| pick_w(c)).collect(),
+            spec,
+            bucket_start,
+            static_part: Vec::new(),
+        };
+        sub.static_part = sub.diffuse_sums();
+        sub
     }
 
     /// The diffuse (b0, y) parts of every channel's Gram matrix.

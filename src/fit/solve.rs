@@ -145,6 +145,8 @@ fn choices(key: &str) -> &'static [&'static str] {
 /// The objective: shape parameter → (SSE, per-channel coefficients, F0).
 struct Objective<'a> {
     problem: Problem<'a>,
+    /// A subsample of `problem` for the coarse scan of large tables.
+    scan: Option<Problem<'a>>,
     model: ModelKind,
     rho_d: Vec<Option<f64>>,
     rho_s: Vec<Option<f64>>,
@@ -168,6 +170,15 @@ impl Objective<'_> {
     fn grams(&self, shape: f64) -> Grams {
         self.evaluations.fetch_add(1, Ordering::Relaxed);
         self.problem.grams(shape)
+    }
+
+    /// [`Objective::linear`] on the scan's subsample (the full problem when
+    /// there is none).
+    fn scan_sse(&self, shape: f64) -> f64 {
+        match &self.scan {
+            None => self.linear(shape).sse,
+            Some(sub) => self.linear_on(sub, shape).sse,
+        }
     }
 
     /// Best coefficients for given Gram matrices and per-channel F0.
@@ -200,7 +211,15 @@ impl Objective<'_> {
     /// Best linear part for one shape value; F0 (when free) solved on the Gram
     /// matrices by a scan and Brent's method, with no further pass over the data.
     fn linear(&self, shape: f64) -> Linear {
-        let g = self.grams(shape);
+        self.linear_on(&self.problem, shape)
+    }
+
+    /// [`Objective::linear`] with the Gram sums of `problem`.
+    fn linear_on(&self, problem: &Problem<'_>, shape: f64) -> Linear {
+        if std::ptr::eq(problem, &self.problem) {
+            self.evaluations.fetch_add(1, Ordering::Relaxed);
+        }
+        let g = problem.grams(shape);
         let nc = g.len();
         if !self.schlick {
             return self.solve_channels(&g, &vec![0.0; nc]);
@@ -297,6 +316,11 @@ fn converged(status: &TerminationStatus) -> bool {
     )
 }
 
+/// Tables larger than this scan the shape on a subsample.
+const SCAN_SUBSAMPLE_ABOVE: usize = 200_000;
+/// Rows (before the sharp-lobe samples are added) of the scan's subsample.
+const SCAN_SUBSAMPLE_ROWS: usize = 50_000;
+
 /// Largest subsample used to choose the Phong lobe.
 const LOBE_CHOICE_SAMPLES: usize = 100_000;
 
@@ -370,6 +394,7 @@ fn scan_error(samples: &SampleSet, lobe: Lobe, norm: Norm, config: &FitConfig) -
     let ch = samples.channels();
     let obj = Objective {
         problem: Problem::new(samples, config.metric, SpecKind::Phong { lobe, norm }),
+        scan: None,
         model: ModelKind::Phong,
         rho_d: fixed_channels(&config.fixed, "rho_d", ch)?,
         rho_s: fixed_channels(&config.fixed, "rho_s", ch)?,
@@ -455,8 +480,15 @@ fn fit_with_options(
     } else {
         None
     };
+    // Large tables: the coarse scan runs on a subsample that keeps every
+    // sample a sharp lobe (f ≥ 10³, m ≤ 0.03) reaches.
+    let scan = (samples.len() > SCAN_SUBSAMPLE_ABOVE && model != ModelKind::Lambert).then(|| {
+        let sharp = if model == ModelKind::Phong { 1e3 } else { 0.03 };
+        problem.subsample(sharp, samples.len().div_ceil(SCAN_SUBSAMPLE_ROWS))
+    });
     let obj = Objective {
         problem,
+        scan,
         model,
         rho_d: fixed_channels(fx, "rho_d", &ch)?,
         rho_s: fixed_channels(fx, "rho_s", &ch)?,
@@ -490,20 +522,25 @@ fn fit_with_options(
             .collect();
         let mut best = (0usize, f64::INFINITY);
         for (i, &u) in grid.iter().enumerate() {
-            let e = obj.linear(u.exp()).sse;
+            let e = obj.scan_sse(u.exp());
             trace.push(e);
             iterations += 1;
             if e < best.1 {
                 best = (i, e);
             }
         }
-        let a = grid[best.0.saturating_sub(1)];
-        let b = grid[(best.0 + 1).min(n - 1)];
+        // a subsampled scan may misplace the minimum by a cell: widen the bracket
+        let reach = if obj.scan.is_some() { 2 } else { 1 };
+        let a = grid[best.0.saturating_sub(reach)];
+        let b = grid[(best.0 + reach).min(n - 1)];
         let u0 = grid[best.0];
+        if obj.scan.is_some() {
+            best.1 = obj.linear(u0.exp()).sse;
+        }
         let (u, status, iters) = match config.solver {
             SolverKind::Brent => {
                 let cost = LogShape { obj: &obj, lo, hi };
-                let solver = BrentOpt::new(a, b).set_tolerance(1e-8, 1e-10);
+                let solver = BrentOpt::new(a, b).set_tolerance(1e-6, 1e-9);
                 let res = Executor::new(cost, solver)
                     .configure(|s| s.max_iters(config.max_iters))
                     .add_observer(trace.clone(), ObserverMode::Always)
