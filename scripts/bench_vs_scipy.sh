@@ -18,7 +18,7 @@ bin=target/release/brdfkit
 python3 "$peer/gen_phong_samples.py" --n "$n" --rho-d 0.3 --rho-s 0.5 --f 50 --noise "$noise" \
   --seed 12345 --out "$tmp/p.csv" >/dev/null
 for i in 1 2 3; do
-  s=$(date +%s.%N); "$bin" fit "$tmp/p.csv" --model phong --fix lobe=mirror --json >"$tmp/b$i.json"; e=$(date +%s.%N)
+  s=$(date +%s.%N); "$bin" fit "$tmp/p.csv" --model phong --json >"$tmp/b$i.json"; e=$(date +%s.%N)
   echo "$s $e" >"$tmp/bt$i"
   s=$(date +%s.%N); python3 "$peer/scipy_fit_phong.py" "$tmp/p.csv" --truth "$tmp/p.csv.truth.json" >"$tmp/s$i.json"; e=$(date +%s.%N)
   echo "$s $e" >"$tmp/st$i"

@@ -206,6 +206,42 @@ impl SampleSet {
         }
     }
 
+    /// The rows `idx` (in that order), each weight multiplied by the
+    /// matching `scale` (≥ 0): a reweighted subsample whose weighted sums
+    /// estimate the full table's. The direction vectors are copied, not
+    /// recomputed.
+    ///
+    /// # Panics
+    /// When `idx` and `scale` differ in length or an index is out of range.
+    #[must_use]
+    pub fn select_weighted(&self, idx: &[usize], scale: &[f64]) -> SampleSet {
+        assert_eq!(idx.len(), scale.len(), "one scale per row");
+        let pick = |col: &[f64]| idx.iter().map(|&k| col[k]).collect::<Vec<_>>();
+        let p = &self.pairs;
+        let pairs = DirectionPairs {
+            wi_x: pick(&p.wi_x),
+            wi_y: pick(&p.wi_y),
+            wi_z: pick(&p.wi_z),
+            wv_x: pick(&p.wv_x),
+            wv_y: pick(&p.wv_y),
+            wv_z: pick(&p.wv_z),
+        };
+        SampleSet {
+            theta_i: pick(&self.theta_i),
+            phi_i: pick(&self.phi_i),
+            theta_v: pick(&self.theta_v),
+            phi_v: pick(&self.phi_v),
+            channels: self.channels.clone(),
+            values: self.values.iter().map(|v| pick(v)).collect(),
+            weight: idx
+                .iter()
+                .zip(scale)
+                .map(|(&k, s)| self.weight[k] * s.max(0.0))
+                .collect(),
+            pairs,
+        }
+    }
+
     /// Drops the rows with θi or θv greater than `max_theta` (radians), as
     /// Ngan et al. (2005) did at 80°.
     #[must_use]
