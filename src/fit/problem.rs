@@ -201,7 +201,9 @@ impl<'a> Problem<'a> {
         };
         let w = match metric {
             Metric::L2 => vec![wt.clone()],
-            Metric::Cosine => vec![crate::par::map_collect(n, |k| metric.weight(wt[k], cos_i[k], 0.0, floor))],
+            Metric::Cosine => vec![crate::par::map_collect(n, |k| {
+                metric.weight(wt[k], cos_i[k], 0.0, floor)
+            })],
             Metric::Log | Metric::Relative => y
                 .iter()
                 .map(|yc| {
@@ -290,7 +292,12 @@ impl<'a> Problem<'a> {
             .map(|&k| if k < keep_all { 1.0 } else { stride as f64 })
             .collect();
         let pick = |v: &[f64]| idx.iter().map(|&k| v[k]).collect::<Vec<f64>>();
-        let pick_w = |v: &[f64]| idx.iter().zip(&scale).map(|(&k, s)| v[k] * s).collect::<Vec<f64>>();
+        let pick_w = |v: &[f64]| {
+            idx.iter()
+                .zip(&scale)
+                .map(|(&k, s)| v[k] * s)
+                .collect::<Vec<f64>>()
+        };
         // bucket boundaries of the kept samples (idx is increasing, so the
         // bucket order is kept)
         let bucket_start = self
@@ -308,8 +315,16 @@ impl<'a> Problem<'a> {
             Specular::CookTorrance(g) => Specular::CookTorrance(CtGeometry {
                 tan2_h: pick(&g.tan2_h),
                 q: pick(&g.q),
-                cos_i: if g.cos_i.is_empty() { Vec::new() } else { pick(&g.cos_i) },
-                cos_v: if g.cos_v.is_empty() { Vec::new() } else { pick(&g.cos_v) },
+                cos_i: if g.cos_i.is_empty() {
+                    Vec::new()
+                } else {
+                    pick(&g.cos_i)
+                },
+                cos_v: if g.cos_v.is_empty() {
+                    Vec::new()
+                } else {
+                    pick(&g.cos_v)
+                },
                 fresnel: pick(&g.fresnel),
                 ..g.clone()
             }),
