@@ -309,7 +309,8 @@ pub(crate) fn polish(
                     pred -= step[pi] * acc.jtj[(i, j)] * step[qi];
                 }
             }
-            if !(pred > 1e-15 * acc.sse) {
+            // (a NaN prediction stops too)
+            if pred.is_nan() || pred <= 1e-15 * acc.sse {
                 break;
             }
             let mut xn = x.clone();
