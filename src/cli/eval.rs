@@ -1,7 +1,7 @@
 //! `brdfkit eval`: a model evaluated at the direction pairs of a CSV file.
 
 use anyhow::Context;
-use brdfkit::measured::queries;
+use brdfkit::measured::{format_number, queries};
 use brdfkit::spectrum::RGB_WAVELENGTHS_NM;
 use brdfkit::{Brdf, Material};
 use std::io::Write;
@@ -47,14 +47,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     for k in 0..q.lines.len() {
         let at = |l: f64| material.eval(l, q.phi_i[k], q.theta_i[k], q.phi_v[k], q.theta_v[k]);
         if rgb {
-            let [r, g, b] = RGB_WAVELENGTHS_NM.map(at);
+            let [r, g, b] = RGB_WAVELENGTHS_NM.map(|l| format_number(at(l)));
             writeln!(out, "{},{r},{g},{b}", q.lines[k])?;
         } else {
             let l = q
                 .lambda_nm
                 .as_ref()
                 .map_or(brdfkit::spectrum::MONO_WAVELENGTH_NM, |l| l[k]);
-            writeln!(out, "{},{}", q.lines[k], at(l))?;
+            writeln!(out, "{},{}", q.lines[k], format_number(at(l)))?;
         }
     }
     out.flush()?;

@@ -206,3 +206,17 @@ pub fn load_brdf(path: &Path) -> Result<Box<dyn Brdf>> {
         merl::Interpolation::Trilinear,
     )))
 }
+
+/// A number as the writers print it: the shortest text that reads back to
+/// the same f64, in exponent form outside [10⁻⁵, 10¹⁶).
+///
+/// ```
+/// assert_eq!(brdfkit::measured::format_number(0.25), "0.25");
+/// assert_eq!(brdfkit::measured::format_number(1e-300), "1e-300");
+/// ```
+#[must_use]
+pub fn format_number(v: f64) -> String {
+    let mut s = String::new();
+    text::write_f64(&mut s, v);
+    s
+}
