@@ -321,6 +321,17 @@ pub(crate) fn polish(
             if xn == x {
                 break;
             }
+            // A step whose predicted gain is below 1e-9 of the error, none of
+            // whose parameters hit a bound, is deep in the quadratic regime
+            // (the model's error is third order in the step): take it without
+            // a verifying pass. The standard errors then come from the
+            // Jacobian one tiny step before the final point.
+            let clamped = active.iter().enumerate().any(|(pi, &i)| get(&xn, i) != get(&x, i) + step[pi]);
+            if pred < 1e-9 * acc.sse && !clamped {
+                x = xn;
+                acc.sse -= pred;
+                break;
+            }
             let an = accumulate_all(pr, metric, floor, &xn, free, true);
             passes += 1;
             if an.sse.is_finite() && an.sse <= acc.sse {
