@@ -99,8 +99,10 @@ fn accumulate(
             };
             let r_model = x.rho_d[c] * b0 + x.rho_s[c] * spec;
             let y = ys[c][k];
-            let res = metric.residual(r_model, y, cos_i[k], floor);
-            let dres = metric.residual_derivative(r_model, y, cos_i[k], floor);
+            // (l2 and relative do not use cos θi and the problem omits it)
+            let ci = if cos_i.is_empty() { 1.0 } else { cos_i[k] };
+            let res = metric.residual(r_model, y, ci, floor);
+            let dres = metric.residual_derivative(r_model, y, ci, floor);
             sse += wk * res * res;
             let jv = [
                 dres * b0,
@@ -326,7 +328,10 @@ pub(crate) fn polish(
             // (the model's error is third order in the step): take it without
             // a verifying pass. The standard errors then come from the
             // Jacobian one tiny step before the final point.
-            let clamped = active.iter().enumerate().any(|(pi, &i)| get(&xn, i) != get(&x, i) + step[pi]);
+            let clamped = active
+                .iter()
+                .enumerate()
+                .any(|(pi, &i)| get(&xn, i) != get(&x, i) + step[pi]);
             if pred < 1e-9 * acc.sse && !clamped {
                 x = xn;
                 acc.sse -= pred;

@@ -75,7 +75,8 @@ pub(crate) struct Problem<'a> {
     pub y: Vec<Vec<f64>>,
     /// The table's weights (problem order).
     pub wt: Vec<f64>,
-    /// cos θi (problem order).
+    /// cos θi (problem order) for the metrics that use it; empty for l2 and
+    /// relative.
     pub cos_i: Vec<f64>,
     /// Metric weights: one column shared by all channels, or one per channel.
     pub w: Vec<Vec<f64>>,
@@ -183,7 +184,12 @@ impl<'a> Problem<'a> {
         }
         let permute = |v: &[f64]| crate::par::map_collect(n, |i| v[order[i]]);
 
-        let cos_i = permute(&p.wi_z);
+        // cos θi only where the metric uses it (cosine, log)
+        let cos_i = if matches!(metric, Metric::Cosine | Metric::Log) {
+            permute(&p.wi_z)
+        } else {
+            Vec::new()
+        };
         let b0: Vec<f64> = crate::par::map_collect(n, |i| {
             let k = order[i];
             if p.wi_z[k] > 0.0 && p.wv_z[k] > 0.0 {
@@ -208,7 +214,10 @@ impl<'a> Problem<'a> {
                 .iter()
                 .map(|yc| {
                     (0..n)
-                        .map(|k| metric.weight(wt[k], cos_i[k], yc[k], floor))
+                        .map(|k| {
+                            let ci = if cos_i.is_empty() { 1.0 } else { cos_i[k] };
+                            metric.weight(wt[k], ci, yc[k], floor)
+                        })
                         .collect()
                 })
                 .collect(),
@@ -334,7 +343,11 @@ impl<'a> Problem<'a> {
             b0: pick(&self.b0),
             y: self.y.iter().map(|c| pick(c)).collect(),
             wt: pick_w(&self.wt),
-            cos_i: pick(&self.cos_i),
+            cos_i: if self.cos_i.is_empty() {
+                Vec::new()
+            } else {
+                pick(&self.cos_i)
+            },
             w: self.w.iter().map(|c| pick_w(c)).collect(),
             spec,
             bucket_start,
@@ -537,11 +550,6 @@ impl<'a> Problem<'a> {
         let mut s2 = vec![0.0; len];
         self.fill_bases(shape, norm_f, range.clone(), &mut s1, &mut s2);
         let b0 = &self.b0[range.clone()];
-        // Four independent lanes per sum let the compiler vectorise the
-        // reductions without reassociating a single chain.
-        const L: usize = 4;
-        let blocks = len / L;
-        let sum = |lanes: &[f64; L]| lanes.iter().sum::<f64>();
         let shared = self.w.len() == 1;
         let mut gm = [0.0; 5];
         for (c, o) in out.iter_mut().enumerate() {
@@ -552,42 +560,16 @@ impl<'a> Problem<'a> {
                 &self.w[c][range.clone()]
             };
             let first = c == 0 || !shared;
-            let mut acc = [[0.0; L]; 9];
-            for blk in 0..blocks {
-                for l in 0..L {
-                    let k = blk * L + l;
-                    let (wk, a, b, d) = (w[k], b0[k], s1[k], s2[k]);
-                    let wy = wk * y[k];
-                    acc[0][l] += wy * b;
-                    acc[1][l] += wy * d;
-                    if first {
-                        let wb = wk * b;
-                        let wd = wk * d;
-                        acc[2][l] += wb * a;
-                        acc[3][l] += wd * a;
-                        acc[4][l] += wb * b;
-                        acc[5][l] += wb * d;
-                        acc[6][l] += wd * d;
-                    }
-                }
-            }
-            let mut t = [0.0; 7];
-            for (i, lanes) in acc.iter().take(7).enumerate() {
-                t[i] = sum(lanes);
-            }
-            for k in blocks * L..len {
-                let (wk, a, b, d) = (w[k], b0[k], s1[k], s2[k]);
-                let wy = wk * y[k];
-                t[0] += wy * b;
-                t[1] += wy * d;
-                if first {
-                    t[2] += wk * b * a;
-                    t[3] += wk * d * a;
-                    t[4] += wk * b * b;
-                    t[5] += wk * b * d;
-                    t[6] += wk * d * d;
-                }
-            }
+            // Specialised loops: Phong (and a fixed Fresnel) has no second
+            // basis, and only the first channel of shared weights needs the
+            // Gram entries; the flags are constants inside each loop.
+            let two = self.has_second_basis();
+            let t = match (two, first) {
+                (false, false) => lane_sums::<false, false>(w, b0, &s1, &s2, y),
+                (false, true) => lane_sums::<false, true>(w, b0, &s1, &s2, y),
+                (true, false) => lane_sums::<true, false>(w, b0, &s1, &s2, y),
+                (true, true) => lane_sums::<true, true>(w, b0, &s1, &s2, y),
+            };
             if first {
                 gm = [t[2], t[3], t[4], t[5], t[6]];
             }
@@ -599,6 +581,11 @@ impl<'a> Problem<'a> {
             o.r = [0.0, t[0], t[1]];
         }
         out
+    }
+
+    /// Whether the specular part has a second basis (Schlick's F0 mix).
+    fn has_second_basis(&self) -> bool {
+        matches!(&self.spec, Specular::CookTorrance(g) if g.schlick)
     }
 
     /// Gram matrices of every channel for the shape parameter `shape`.
@@ -630,6 +617,64 @@ impl<'a> Problem<'a> {
             self.static_part.clone(),
         )
     }
+}
+
+/// The sums Σ w y s1, Σ w y s2 and (when `FIRST`) Σ w s1 b0, Σ w s2 b0,
+/// Σ w s1², Σ w s1 s2, Σ w s2² over the slices, in four independent lanes
+/// so the compiler vectorises the reductions without reassociating one
+/// chain; `TWO = false` skips every s2 term.
+fn lane_sums<const TWO: bool, const FIRST: bool>(
+    w: &[f64],
+    b0: &[f64],
+    s1: &[f64],
+    s2: &[f64],
+    y: &[f64],
+) -> [f64; 7] {
+    const L: usize = 4;
+    let len = w.len();
+    let blocks = len / L;
+    let mut acc = [[0.0f64; L]; 7];
+    for blk in 0..blocks {
+        for l in 0..L {
+            let k = blk * L + l;
+            let (wk, a, b) = (w[k], b0[k], s1[k]);
+            let wy = wk * y[k];
+            let wb = wk * b;
+            acc[0][l] += wy * b;
+            if FIRST {
+                acc[2][l] += wb * a;
+                acc[4][l] += wb * b;
+            }
+            if TWO {
+                let d = s2[k];
+                let wd = wk * d;
+                acc[1][l] += wy * d;
+                if FIRST {
+                    acc[3][l] += wd * a;
+                    acc[5][l] += wb * d;
+                    acc[6][l] += wd * d;
+                }
+            }
+        }
+    }
+    let mut t = [0.0; 7];
+    for (i, lanes) in acc.iter().enumerate() {
+        t[i] = lanes.iter().sum();
+    }
+    for k in blocks * L..len {
+        let (wk, a, b, d) = (w[k], b0[k], s1[k], s2[k]);
+        let wy = wk * y[k];
+        t[0] += wy * b;
+        t[1] += wy * d;
+        if FIRST {
+            t[2] += wk * b * a;
+            t[3] += wk * d * a;
+            t[4] += wk * b * b;
+            t[5] += wk * b * d;
+            t[6] += wk * d * d;
+        }
+    }
+    t
 }
 
 /// The Cook–Torrance geometry of every sample, in the table's order.

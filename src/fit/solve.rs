@@ -322,14 +322,14 @@ const SCAN_SUBSAMPLE_ABOVE: usize = 200_000;
 const SCAN_SUBSAMPLE_ROWS: usize = 50_000;
 
 /// Largest subsample used to choose the Phong lobe.
-const LOBE_CHOICE_SAMPLES: usize = 25_000;
+const LOBE_CHOICE_SAMPLES: usize = 10_000;
 
 /// Fits `model` to `samples`.
 ///
 /// Options that `config.fixed` leaves open are chosen by the fit: for Phong
 /// without `lobe=…`, the coarse scan over f runs for both lobes on the table
 /// (for a large table: every row near either lobe's peak and a reweighted
-/// stride subsample of 2.5·10⁴ others) and the lobe with the lower
+/// stride subsample of 10⁴ others) and the lobe with the lower
 /// error is fitted, with a note saying so. Other options take their defaults (Beckmann, V-cavity,
 /// Schlick, energy normalisation).
 ///
@@ -346,13 +346,13 @@ pub fn fit(samples: &SampleSet, model: ModelKind, config: &FitConfig) -> Result<
         .check_known(model.name(), model.parameter_names())?;
     if model == ModelKind::Phong && config.fixed.get("lobe").is_none() {
         // every stride-th row (weight × stride) and every row near either
-        // lobe's peak (cos α > 0.99, weight 1), so a sharp lobe is seen
+        // lobe's peak (cos α > 0.995, weight 1), so a sharp lobe is seen
         let stride = samples.len().div_ceil(LOBE_CHOICE_SAMPLES);
         let sub = if stride > 1 {
             let p = samples.pairs();
             let near = crate::par::map_collect(samples.len(), |k| {
                 let (wi, wv) = (p.wi(k), p.wv(k));
-                Lobe::Mirror.cosine(wi, wv) > 0.99 || Lobe::Halfway.cosine(wi, wv) > 0.99
+                Lobe::Mirror.cosine(wi, wv) > 0.995 || Lobe::Halfway.cosine(wi, wv) > 0.995
             });
             let (mut idx, mut scale) = (Vec::new(), Vec::new());
             for (k, &near) in near.iter().enumerate() {
@@ -394,6 +394,12 @@ pub fn fit(samples: &SampleSet, model: ModelKind, config: &FitConfig) -> Result<
         let mut c = config.clone();
         c.fixed
             .set("lobe", crate::models::Value::Word(best.0.name().into()));
+        if std::env::var_os("BRDFKIT_PROFILE").is_some() {
+            eprintln!(
+                "profile: lobe choice {:.4} s",
+                start.elapsed().as_secs_f64()
+            );
+        }
         let mut report = fit_with_options(samples, model, &c, start)?;
         report.evaluations += 2 * config.scan_points.max(3) as u64;
         report.notes.insert(0, note);
