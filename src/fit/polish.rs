@@ -161,7 +161,36 @@ fn accumulate_all(
     free: &Free,
     with_meat: bool,
 ) -> Acc {
-    let n = pr.samples.len();
+    // For a linear metric the samples out of the lobe's reach (below e^−50
+    // of its peak) contribute only diffuse residuals ρd·b0 − y, whose sums
+    // the problem holds per bucket: visit only the samples the lobe reaches.
+    let tail = pr.tail_from(x.u.exp());
+    let n = tail.map_or(pr.samples.len(), |(end, _)| end);
+    let mut acc = accumulate_range_all(pr, metric, floor, x, free, with_meat, n);
+    if let Some((_, sums)) = tail {
+        for (c, t) in sums.iter().enumerate() {
+            let rd = x.rho_d[c];
+            acc.sse += rd * rd * t[0] - 2.0 * rd * t[1] + t[2];
+            acc.jtj[(c, c)] += t[0];
+            acc.jtr[c] += rd * t[0] - t[1];
+            if let Some(m) = acc.meat.as_mut() {
+                m[(c, c)] += rd * rd * t[3] - 2.0 * rd * t[4] + t[5];
+            }
+        }
+    }
+    acc
+}
+
+/// [`accumulate`] over samples `0..n`, in parallel chunks when enabled.
+fn accumulate_range_all(
+    pr: &Problem<'_>,
+    metric: Metric,
+    floor: f64,
+    x: &Full,
+    free: &Free,
+    with_meat: bool,
+    n: usize,
+) -> Acc {
     #[cfg(feature = "parallel")]
     {
         use rayon::prelude::*;

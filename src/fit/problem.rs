@@ -85,6 +85,12 @@ pub(crate) struct Problem<'a> {
     bucket_start: Vec<usize>,
     /// The shape-independent (diffuse) part of every channel's Gram matrix.
     static_part: Grams,
+    /// For the linear metrics, per bucket boundary b and channel, sums over
+    /// the samples from `bucket_start[b]` on (the tail a sharp lobe does not
+    /// reach) of ω b0², ω b0 y, ω y², ω² b0⁴, ω² b0³ y, ω² b0² y² with ω the
+    /// metric weight: the polish adds the tail's diffuse-only residuals from
+    /// these instead of visiting it.
+    tail: Vec<Vec<[f64; 6]>>,
 }
 
 /// A basis below e^−NEGLIGIBLE of its peak is left out of the search's sums
@@ -255,13 +261,73 @@ impl<'a> Problem<'a> {
             spec,
             bucket_start,
             static_part: Vec::new(),
+            tail: Vec::new(),
         };
         pr.static_part = pr.diffuse_sums();
+        if metric.is_linear() {
+            pr.tail = pr.tail_sums();
+        }
         pr
+    }
+
+    /// See [`Problem::tail`]: suffix sums over whole buckets.
+    fn tail_sums(&self) -> Vec<Vec<[f64; 6]>> {
+        let nb = self.bucket_start.len();
+        let nc = self.channels();
+        let mut per_bucket = vec![vec![[0.0f64; 6]; nc]; nb];
+        for b in 0..nb - 1 {
+            for c in 0..nc {
+                let w = if self.w.len() == 1 {
+                    &self.w[0]
+                } else {
+                    &self.w[c]
+                };
+                let y = &self.y[c];
+                let mut t = [0.0f64; 6];
+                for k in self.bucket_start[b]..self.bucket_start[b + 1] {
+                    let (om, b0, yk) = (w[k], self.b0[k], y[k]);
+                    let ob = om * b0;
+                    t[0] += ob * b0;
+                    t[1] += ob * yk;
+                    t[2] += om * yk * yk;
+                    let o2b2 = ob * ob;
+                    t[3] += o2b2 * b0 * b0;
+                    t[4] += o2b2 * b0 * yk;
+                    t[5] += o2b2 * yk * yk;
+                }
+                per_bucket[b][c] = t;
+            }
+        }
+        // suffix sums: entry b covers bucket_start[b]..n
+        for b in (0..nb - 1).rev() {
+            for c in 0..nc {
+                for i in 0..6 {
+                    per_bucket[b][c][i] += per_bucket[b + 1][c][i];
+                }
+            }
+        }
+        per_bucket
+    }
+
+    /// The bucket boundary from which the samples are out of reach of a lobe
+    /// with `shape`, and the tail sums from there, when the metric is linear.
+    pub(crate) fn tail_from(&self, shape: f64) -> Option<(usize, &[[f64; 6]])> {
+        if self.tail.is_empty() {
+            return None;
+        }
+        let b = self.first_inactive_bucket(shape);
+        Some((self.bucket_start[b], &self.tail[b]))
     }
 
     /// Number of leading samples whose specular basis may matter at `shape`.
     pub fn active_end(&self, shape: f64) -> usize {
+        self.bucket_start[self.first_inactive_bucket(shape)]
+    }
+
+    /// The first bucket whose samples a lobe with `shape` cannot reach (0
+    /// without a lobe; the "never" bucket of samples without any lobe is
+    /// always after it).
+    fn first_inactive_bucket(&self, shape: f64) -> usize {
         let b = match &self.spec {
             Specular::None => return 0,
             Specular::Phong { .. } => {
@@ -280,7 +346,7 @@ impl<'a> Problem<'a> {
         } else {
             b.clamp(0.0, BUCKETS as f64)
         } as usize;
-        self.bucket_start[b + 1]
+        b + 1
     }
 
     /// A cheaper problem for the coarse scan: every sample that a lobe as
@@ -352,6 +418,8 @@ impl<'a> Problem<'a> {
             spec,
             bucket_start,
             static_part: Vec::new(),
+            // the subsample is only scanned, never polished
+            tail: Vec::new(),
         };
         sub.static_part = sub.diffuse_sums();
         sub
