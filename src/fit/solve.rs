@@ -394,12 +394,6 @@ pub fn fit(samples: &SampleSet, model: ModelKind, config: &FitConfig) -> Result<
         let mut c = config.clone();
         c.fixed
             .set("lobe", crate::models::Value::Word(best.0.name().into()));
-        if std::env::var_os("BRDFKIT_PROFILE").is_some() {
-            eprintln!(
-                "profile: lobe choice {:.4} s",
-                start.elapsed().as_secs_f64()
-            );
-        }
         let mut report = fit_with_options(samples, model, &c, start)?;
         report.evaluations += 2 * config.scan_points.max(3) as u64;
         report.notes.insert(0, note);
@@ -492,7 +486,6 @@ fn fit_with_options(
         },
     };
     let problem = Problem::new(samples, config.metric, spec);
-    let t_setup = start.elapsed().as_secs_f64();
     let schlick = model == ModelKind::CookTorrance && fixed_fresnel.is_none();
     let f0_fixed = if schlick {
         fixed_channels(fx, "f0", &ch)?
@@ -640,13 +633,9 @@ fn fit_with_options(
         u: shape.ln(),
         f0: lin.f0.clone(),
     };
-    let t_search = start.elapsed().as_secs_f64();
     let polished = polish(&obj.problem, config.metric, floor, start_point, &free, 12);
     let (x, sse, passes) = (polished.x, polished.sse, polished.passes);
     obj.evaluations.fetch_add(passes, Ordering::Relaxed);
-    if std::env::var_os("BRDFKIT_PROFILE").is_some() {
-        eprintln!("profile: setup {t_setup:.4} s, search {:.4} s ({} passes), polish {:.4} s ({passes} passes)", t_search - t_setup, obj.evaluations.load(Ordering::Relaxed) - passes, start.elapsed().as_secs_f64() - t_search);
-    }
     let shape = if shape_free { x.u.exp() } else { shape };
     lin.rho_d = x.rho_d;
     lin.rho_s = x.rho_s;
