@@ -78,7 +78,9 @@ pub(crate) struct Problem<'a> {
     /// cos θi (problem order) for the metrics that use it; empty for l2 and
     /// relative.
     pub cos_i: Vec<f64>,
-    /// Metric weights: one column shared by all channels, or one per channel.
+    /// Metric weights: none (l2: the table's weights serve), one column
+    /// shared by all channels (cosine), or one per channel; see
+    /// [`Problem::weights`].
     pub w: Vec<Vec<f64>>,
     pub spec: Specular,
     /// Start of each activity bucket, and the total at the end.
@@ -212,7 +214,8 @@ impl<'a> Problem<'a> {
             _ => permute(weights),
         };
         let w = match metric {
-            Metric::L2 => vec![wt.clone()],
+            // l2's metric weights are the table's: no copy
+            Metric::L2 => Vec::new(),
             Metric::Cosine => vec![crate::par::map_collect(n, |k| {
                 metric.weight(wt[k], cos_i[k], 0.0, floor)
             })],
@@ -277,11 +280,7 @@ impl<'a> Problem<'a> {
         let mut per_bucket = vec![vec![[0.0f64; 6]; nc]; nb];
         for b in 0..nb - 1 {
             for c in 0..nc {
-                let w = if self.w.len() == 1 {
-                    &self.w[0]
-                } else {
-                    &self.w[c]
-                };
+                let w = self.weights(c);
                 let y = &self.y[c];
                 let mut t = [0.0f64; 6];
                 for k in self.bucket_start[b]..self.bucket_start[b + 1] {
@@ -430,11 +429,7 @@ impl<'a> Problem<'a> {
         let n = self.b0.len();
         (0..self.channels())
             .map(|c| {
-                let w = if self.w.len() == 1 {
-                    &self.w[0]
-                } else {
-                    &self.w[c]
-                };
+                let w = self.weights(c);
                 let y = &self.y[c];
                 let mut g = Gram::<3>::default();
                 for k in 0..n {
@@ -618,15 +613,11 @@ impl<'a> Problem<'a> {
         let mut s2 = vec![0.0; len];
         self.fill_bases(shape, norm_f, range.clone(), &mut s1, &mut s2);
         let b0 = &self.b0[range.clone()];
-        let shared = self.w.len() == 1;
+        let shared = self.w.len() <= 1;
         let mut gm = [0.0; 5];
         for (c, o) in out.iter_mut().enumerate() {
             let y = &self.y[c][range.clone()];
-            let w = if shared {
-                &self.w[0][range.clone()]
-            } else {
-                &self.w[c][range.clone()]
-            };
+            let w = &self.weights(c)[range.clone()];
             let first = c == 0 || !shared;
             // Specialised loops: Phong (and a fixed Fresnel) has no second
             // basis, and only the first channel of shared weights needs the
@@ -649,6 +640,16 @@ impl<'a> Problem<'a> {
             o.r = [0.0, t[0], t[1]];
         }
         out
+    }
+
+    /// The metric weights of channel `c`: the table's weights for l2, one
+    /// column shared by all channels for cosine, or the channel's own.
+    pub(crate) fn weights(&self, c: usize) -> &[f64] {
+        match self.w.len() {
+            0 => &self.wt,
+            1 => &self.w[0],
+            _ => &self.w[c],
+        }
     }
 
     /// Whether the specular part has a second basis (Schlick's F0 mix).
