@@ -443,3 +443,61 @@ fn phong_lobe_is_chosen_when_not_fixed() {
         );
     }
 }
+
+#[test]
+fn large_tables_take_the_subsampled_search_and_still_recover_exactly() {
+    // Above 2·10⁵ rows the scan and the outer solver run on a subsample
+    // (every row a sharp lobe reaches, plus a reweighted stride sample) and
+    // the polish finishes on the whole table: noiseless data must still give
+    // the parameters back to the grid's tolerances, sharp lobes included.
+    for (model, params, key, value) in [
+        ("phong", "rho_d=0.2,rho_s=0.7,f=300", "f", 300.0),
+        (
+            "phong",
+            "rho_d=0.2,rho_s=0.7,f=20000,lobe=halfway",
+            "f",
+            20000.0,
+        ),
+        (
+            "cook-torrance",
+            "rho_d=0.2,rho_s=0.7,m=0.05,f0=0.3",
+            "m",
+            0.05,
+        ),
+    ] {
+        let truth = Material::from_args(model, params).unwrap();
+        let s = table(&truth, 250_000, 41, synth::Noise::default(), None);
+        let r = fit(&s, ModelKind::parse(model).unwrap(), &FitConfig::default()).unwrap();
+        assert!(
+            (num(&r, key) - value).abs() / value < 1e-6,
+            "{params}: {key} = {}",
+            num(&r, key)
+        );
+        assert!(
+            (num(&r, "rho_d") - 0.2).abs() < 1e-8,
+            "{params}: {:?}",
+            r.params
+        );
+        assert!(
+            (num(&r, "rho_s") - 0.7).abs() < 1e-8,
+            "{params}: {:?}",
+            r.params
+        );
+    }
+    // and with 2 % noise, within 5σ
+    let truth = Material::from_args("phong", "rho_d=0.3,rho_s=0.5,f=50,lobe=mirror").unwrap();
+    let s = table(
+        &truth,
+        250_000,
+        42,
+        synth::Noise {
+            multiplicative: 0.02,
+            ..Default::default()
+        },
+        None,
+    );
+    let r = fit(&s, ModelKind::Phong, &FitConfig::default()).unwrap();
+    within(&r, "f", 50.0, 5.0);
+    within(&r, "rho_d", 0.3, 5.0);
+    within(&r, "rho_s", 0.5, 5.0);
+}

@@ -172,6 +172,15 @@ impl Objective<'_> {
         self.problem.grams(shape)
     }
 
+    /// Gram matrices on the scan's subsample (the full problem when there is
+    /// none).
+    fn scan_grams(&self, shape: f64) -> Grams {
+        match &self.scan {
+            None => self.grams(shape),
+            Some(sub) => sub.grams(shape),
+        }
+    }
+
     /// [`Objective::linear`] on the scan's subsample (the full problem when
     /// there is none).
     fn scan_sse(&self, shape: f64) -> f64 {
@@ -277,7 +286,7 @@ impl CostFunction for LogShape<'_, '_> {
     type Output = f64;
     fn cost(&self, u: &f64) -> std::result::Result<f64, argmin::core::Error> {
         let uc = u.clamp(self.lo, self.hi);
-        Ok(self.obj.linear(uc.exp()).sse * (1.0 + (u - uc).powi(2)) + (u - uc).powi(2))
+        Ok(self.obj.scan_sse(uc.exp()) * (1.0 + (u - uc).powi(2)) + (u - uc).powi(2))
     }
 }
 
@@ -299,10 +308,10 @@ impl CostFunction for Simplex<'_, '_> {
         let sse = if p.len() == 2 {
             let f0 = p[1].clamp(0.0, 1.0);
             pen += (p[1] - f0).powi(2);
-            let g = self.obj.grams(shape);
+            let g = self.obj.scan_grams(shape);
             self.obj.solve_channels(&g, &vec![f0; g.len()]).sse
         } else {
-            self.obj.linear(shape).sse
+            self.obj.scan_sse(shape)
         };
         Ok(sse * (1.0 + pen) + pen)
     }
@@ -494,8 +503,9 @@ fn fit_with_options(
     } else {
         None
     };
-    // Large tables: the coarse scan runs on a subsample that keeps every
-    // sample a sharp lobe (f ≥ 10³, m ≤ 0.03) reaches.
+    // Large tables: the coarse scan and the outer solver run on a subsample
+    // that keeps every sample a sharp lobe (f ≥ 10³, m ≤ 0.03) reaches; the
+    // polish then finishes on the whole table.
     let scan = (samples.len() > SCAN_SUBSAMPLE_ABOVE && model != ModelKind::Lambert).then(|| {
         let sharp = if model == ModelKind::Phong { 1e3 } else { 0.03 };
         problem.subsample(sharp, samples.len().div_ceil(SCAN_SUBSAMPLE_ROWS))
