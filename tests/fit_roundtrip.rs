@@ -501,3 +501,42 @@ fn large_tables_take_the_subsampled_search_and_still_recover_exactly() {
     within(&r, "rho_d", 0.3, 5.0);
     within(&r, "rho_s", 0.5, 5.0);
 }
+
+#[test]
+fn reported_errors_are_the_materials_errors() {
+    // The fit computes its error measures from its own precomputed bases;
+    // they must equal those of the returned material evaluated afresh.
+    let truth =
+        Material::from_args("cook-torrance", "rho_d=0.1:0.2:0.3,rho_s=0.5,m=0.12,f0=0.1").unwrap();
+    let s = table(
+        &truth,
+        6_000,
+        17,
+        synth::Noise {
+            multiplicative: 0.03,
+            ..Default::default()
+        },
+        None,
+    );
+    for model in ModelKind::ALL {
+        for metric in brdfkit::fit::Metric::ALL {
+            let c = FitConfig {
+                metric,
+                ..FitConfig::default()
+            };
+            let r = fit(&s, model, &c).unwrap();
+            let e = brdfkit::fit::errors(&r.material, &s, metric);
+            for (a, b) in [
+                (r.error.metric_rmse, e.metric_rmse),
+                (r.error.rmse, e.rmse),
+                (r.error.relative_rmse, e.relative_rmse),
+                (r.error.max_abs, e.max_abs),
+            ] {
+                assert!(
+                    (a - b).abs() <= 1e-10 * b.abs().max(1e-300),
+                    "{model} {metric}: {a} vs {b}"
+                );
+            }
+        }
+    }
+}

@@ -657,6 +657,94 @@ impl<'a> Problem<'a> {
         matches!(&self.spec, Specular::CookTorrance(g) if g.schlick)
     }
 
+    /// The error measures of a solution (DESIGN §7), from the problem's own
+    /// bases in one pass: R_c = ρd_c·b0 + ρs_c·(F0_c·s1 + (1 − F0_c)·s2)
+    /// (Schlick) or ρd_c·b0 + ρs_c·s1, the lobe evaluated once per sample for
+    /// every channel. Matches [`crate::fit::errors`] on the fitted material
+    /// to rounding (the lobe is below e^−50 of its peak where it is skipped).
+    pub(crate) fn errors(
+        &self,
+        metric: Metric,
+        floor: f64,
+        shape: f64,
+        rho_d: &[f64],
+        rho_s: &[f64],
+        f0: &[f64],
+    ) -> super::FitErrors {
+        let n = self.b0.len();
+        let nc = self.channels();
+        let active = self.active_end(shape);
+        let norm_f = self.norm_factor(shape);
+        let schlick = self.has_second_basis();
+        let part = |range: std::ops::Range<usize>| -> [f64; 5] {
+            let len = range.len();
+            let (mut s1, mut s2) = (vec![0.0; len], vec![0.0; len]);
+            let lobe_end = active.clamp(range.start, range.end);
+            if lobe_end > range.start {
+                let m = lobe_end - range.start;
+                self.fill_bases(
+                    shape,
+                    norm_f,
+                    range.start..lobe_end,
+                    &mut s1[..m],
+                    &mut s2[..m],
+                );
+            }
+            let mut acc = [0.0; 5];
+            for (i, k) in range.enumerate() {
+                let w = self.wt[k];
+                let ci = if self.cos_i.is_empty() {
+                    1.0
+                } else {
+                    self.cos_i[k]
+                };
+                for c in 0..nc {
+                    let spec = if schlick {
+                        f0[c] * s1[i] + (1.0 - f0[c]) * s2[i]
+                    } else {
+                        s1[i]
+                    };
+                    let r = rho_d[c] * self.b0[k] + rho_s[c] * spec;
+                    let y = self.y[c][k];
+                    let e = r - y;
+                    let m = metric.residual(r, y, ci, floor);
+                    acc[0] += w * m * m;
+                    acc[1] += w * e * e;
+                    acc[2] += w * y * y;
+                    acc[3] += w;
+                    if w > 0.0 {
+                        acc[4] = acc[4].max(e.abs());
+                    }
+                }
+            }
+            acc
+        };
+        let [sm, s2, sy, ws, mx] = crate::par::chunked_reduce(
+            n,
+            1 << 15,
+            || [0.0; 5],
+            part,
+            |a, b| {
+                [
+                    a[0] + b[0],
+                    a[1] + b[1],
+                    a[2] + b[2],
+                    a[3] + b[3],
+                    a[4].max(b[4]),
+                ]
+            },
+        );
+        let ws = ws.max(f64::MIN_POSITIVE);
+        let rmse = (s2 / ws).sqrt();
+        let rms_y = (sy / ws).sqrt();
+        super::FitErrors {
+            metric_rmse: (sm / ws).sqrt(),
+            rmse,
+            relative_rmse: if rms_y > 0.0 { rmse / rms_y } else { 0.0 },
+            max_abs: mx,
+        }
+    }
+
     /// Gram matrices of every channel for the shape parameter `shape`.
     pub fn grams(&self, shape: f64) -> Grams {
         let n = self.active_end(shape);

@@ -699,7 +699,9 @@ fn fit_with_options(
             })
         }
     };
-    let error = errors(&material, samples, config.metric);
+    let error = obj
+        .problem
+        .errors(config.metric, floor, shape, &lin.rho_d, &lin.rho_s, &lin.f0);
     let mut params = BTreeMap::new();
     let per_channel = |v: &[f64]| {
         if nc == 1 {
