@@ -63,7 +63,9 @@ pub struct FitReport {
     pub converged: bool,
     /// Outer-solver iterations (scan included).
     pub iterations: u64,
-    /// Model evaluations over the whole table (each costs one pass).
+    /// Passes over the whole table (each evaluates the model once per
+    /// sample). For a table over 2·10⁵ rows the search runs on a subsample,
+    /// and its passes are not counted here.
     pub evaluations: u64,
     /// Wall time of the fit in seconds (geometry precomputation included,
     /// file reading excluded).
