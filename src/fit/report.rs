@@ -44,6 +44,34 @@ pub struct FitErrors {
     pub max_abs: f64,
 }
 
+impl FitErrors {
+    /// The measures from the sums over samples and channels (Σ w m², Σ w e²,
+    /// Σ w y², Σ w, max |e|), m the metric's residual and e = R − y; the
+    /// relative RMSE is 0 when the data and the error are both 0.
+    pub(crate) fn from_sums([sm, s2, sy, ws, mx]: [f64; 5]) -> Self {
+        let ws = ws.max(f64::MIN_POSITIVE);
+        let rmse = (s2 / ws).sqrt();
+        let rms_y = (sy / ws).sqrt();
+        FitErrors {
+            metric_rmse: (sm / ws).sqrt(),
+            rmse,
+            relative_rmse: if rms_y > 0.0 { rmse / rms_y } else { 0.0 },
+            max_abs: mx,
+        }
+    }
+
+    /// Combines two partial sums of [`FitErrors::from_sums`].
+    pub(crate) fn add_sums(a: [f64; 5], b: [f64; 5]) -> [f64; 5] {
+        [
+            a[0] + b[0],
+            a[1] + b[1],
+            a[2] + b[2],
+            a[3] + b[3],
+            a[4].max(b[4]),
+        ]
+    }
+}
+
 /// The result of one fit.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FitReport {

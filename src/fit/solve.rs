@@ -854,28 +854,11 @@ pub fn errors(brdf: &dyn crate::Brdf, samples: &SampleSet, metric: Metric) -> Fi
         }
         acc
     };
-    let [sm, s2, sy, ws, mx] = crate::par::chunked_reduce(
+    FitErrors::from_sums(crate::par::chunked_reduce(
         samples.len(),
         1 << 15,
         || [0.0; 5],
         part,
-        |a, b| {
-            [
-                a[0] + b[0],
-                a[1] + b[1],
-                a[2] + b[2],
-                a[3] + b[3],
-                a[4].max(b[4]),
-            ]
-        },
-    );
-    let ws = ws.max(f64::MIN_POSITIVE);
-    let rmse = (s2 / ws).sqrt();
-    let rms_y = (sy / ws).sqrt();
-    FitErrors {
-        metric_rmse: (sm / ws).sqrt(),
-        rmse,
-        relative_rmse: if rms_y > 0.0 { rmse / rms_y } else { 0.0 },
-        max_abs: mx,
-    }
+        FitErrors::add_sums,
+    ))
 }
