@@ -544,10 +544,7 @@ impl<'a> Problem<'a> {
 
     /// The Phong normalisation N(f) (1 for other models).
     pub(crate) fn norm_factor(&self, shape: f64) -> f64 {
-        match &self.spec {
-            Specular::Phong { lobe, norm, .. } => norm.factor(*lobe, shape).0,
-            _ => 1.0,
-        }
+        self.norm_factor_d(shape).0
     }
 
     /// The specular bases of samples `range` into `s1`, `s2` (same length as
