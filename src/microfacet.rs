@@ -30,36 +30,16 @@ pub enum Distribution {
 impl Distribution {
     /// D(h) for cos θh = `cos_h` and roughness `m` > 0.
     ///
-    /// Beckmann is evaluated in log-space and is 0 where cos⁴θh < 10⁻¹⁶ (there
-    /// exp(−tan²θh/m²) < e^−10⁶ for every accepted m ≤ 10). GGX is written as
+    /// Beckmann is 0 where cos⁴θh < 10⁻¹⁶ (there exp(−tan²θh/m²) < e^−10⁶
+    /// for every accepted m ≤ 10). GGX is written as
     /// m²/(π (m² cos²θh + sin²θh)²), which has no 1/cos⁴θh and keeps its tail
-    /// up to the horizon.
+    /// up to the horizon. Both go through [`HalfGeom`] and [`DShape`], the
+    /// forms the models and the fitter share.
     #[inline]
     #[must_use]
     pub fn d(self, cos_h: f64, m: f64) -> f64 {
-        if cos_h <= 0.0 {
-            return 0.0;
-        }
-        let c2 = (cos_h * cos_h).min(1.0);
-        let m2 = m * m;
-        match self {
-            Distribution::Beckmann => {
-                let c4 = c2 * c2;
-                if c4 < 1e-16 {
-                    return 0.0;
-                }
-                let tan2 = (1.0 - c2) / c2;
-                // log-space: the exponent underflows to exactly 0 for sharp
-                // lobes, never 0·∞
-                (-tan2 / m2 - (PI * m2 * c4).ln()).exp()
-            }
-            Distribution::Ggx => {
-                let t = m2 * c2 + (1.0 - c2);
-                m2 / (PI * t * t)
-            }
-        }
+        DShape::new(self, m).eval(&HalfGeom::new(cos_h))
     }
-
     /// Smith's Λ scaled by cos θ: L = cos θ · Λ(θ), finite down to the
     /// horizon (where Λ itself diverges); see [`Distribution::lambda`].
     ///
@@ -116,6 +96,106 @@ impl Distribution {
         match self {
             Distribution::Beckmann => "beckmann",
             Distribution::Ggx => "ggx",
+        }
+    }
+}
+
+/// The half-vector geometry a distribution needs, computed once per pair.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct HalfGeom {
+    /// cos θh (0 on or below the horizon).
+    pub cos_h: f64,
+    /// tan²θh (0 where Beckmann's guard zeroes D).
+    pub tan2_h: f64,
+    /// 1/cos⁴θh, or 0 where cos⁴θh < 10⁻¹⁶ (Beckmann's guard).
+    pub inv_c4: f64,
+}
+
+impl HalfGeom {
+    /// The geometry of cos θh.
+    #[inline]
+    #[must_use]
+    pub fn new(cos_h: f64) -> Self {
+        if cos_h <= 0.0 {
+            return HalfGeom::default();
+        }
+        let c2 = (cos_h * cos_h).min(1.0);
+        let c4 = c2 * c2;
+        if c4 < 1e-16 {
+            return HalfGeom {
+                cos_h,
+                tan2_h: 0.0,
+                inv_c4: 0.0,
+            };
+        }
+        HalfGeom {
+            cos_h,
+            tan2_h: (1.0 - c2).max(0.0) / c2,
+            inv_c4: 1.0 / c4,
+        }
+    }
+}
+
+/// A distribution at one roughness, with its per-roughness constants.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DShape {
+    d: Distribution,
+    m2: f64,
+    inv_m2: f64,
+    /// 1/(π m²).
+    scale: f64,
+}
+
+impl DShape {
+    /// `d` at roughness `m` > 0.
+    #[inline]
+    #[must_use]
+    pub fn new(d: Distribution, m: f64) -> Self {
+        let m2 = m * m;
+        DShape {
+            d,
+            m2,
+            inv_m2: 1.0 / m2,
+            scale: 1.0 / (PI * m2),
+        }
+    }
+
+    /// D at a pair's half-vector geometry. Beckmann: exp(−tan²θh/m²)/(π m²
+    /// cos⁴θh) with the vectorisable exp, which underflows to an exact 0 for
+    /// sharp lobes (never 0·∞: 1/(π m² cos⁴θh) ≤ 10³⁰ under the guards).
+    #[inline(always)]
+    #[must_use]
+    pub fn eval(&self, h: &HalfGeom) -> f64 {
+        if h.cos_h <= 0.0 {
+            return 0.0;
+        }
+        match self.d {
+            Distribution::Beckmann => {
+                if h.inv_c4 == 0.0 {
+                    return 0.0;
+                }
+                crate::fastmath::exp(-h.tan2_h * self.inv_m2) * self.scale * h.inv_c4
+            }
+            Distribution::Ggx => {
+                let c2 = (h.cos_h * h.cos_h).min(1.0);
+                let t = self.m2 * c2 + (1.0 - c2);
+                self.m2 / (PI * t * t)
+            }
+        }
+    }
+
+    /// d ln D / d ln m at a pair.
+    #[inline(always)]
+    #[must_use]
+    pub fn dlog_dlogm(&self, h: &HalfGeom) -> f64 {
+        match self.d {
+            Distribution::Beckmann => 2.0 * h.tan2_h * self.inv_m2 - 2.0,
+            Distribution::Ggx => {
+                let c2 = (h.cos_h * h.cos_h).min(1.0);
+                let s2 = 1.0 - c2;
+                // D = m²/(π (m² c² + s²)²): 2 − 4 m² c²/(m² c² + s²)
+                2.0 - 4.0 * self.m2 * c2 / (self.m2 * c2 + s2)
+            }
         }
     }
 }

@@ -5,8 +5,9 @@
 //! tolerance derived from the noise: k standard errors from s²(JᵀJ)⁻¹ at the
 //! solution, the fitter's own `std_errors`.
 
+use brdfkit::bases::Fixed;
 use brdfkit::fit::{fit, synth, FitConfig, FitReport, ParamValue, SolverKind};
-use brdfkit::models::{ModelKind, Params};
+use brdfkit::models::ModelKind;
 use brdfkit::spectrum::Channels;
 use brdfkit::{Material, Spectrum};
 
@@ -56,7 +57,7 @@ fn se(r: &FitReport, k: &str) -> f64 {
 
 fn cfg(fixed: &str) -> FitConfig {
     FitConfig {
-        fixed: Params::parse(fixed).unwrap(),
+        fixed: Fixed::parse(fixed, &ModelKind::all_params()).unwrap(),
         ..FitConfig::default()
     }
 }
@@ -402,7 +403,7 @@ fn metrics_and_solvers_agree_on_noiseless_data() {
                 ..FitConfig::default()
             };
             let r = fit(&s, ModelKind::CookTorrance, &c).unwrap();
-            assert_eq!(r.metric, metric.name());
+            assert_eq!(r.metric, metric);
             assert!(
                 (num(&r, "m") - 0.1).abs() < 1e-6,
                 "{metric} {solver:?}: {:?}",

@@ -43,8 +43,8 @@ fn report(model: &str, params: &str, solver: &str, err: f64, seconds: f64) -> Fi
         material,
         params: BTreeMap::from([("rho_d".to_string(), ParamValue::Number(0.3))]),
         channels: None,
-        metric: "l2".into(),
-        solver: solver.into(),
+        metric: brdfkit::fit::Metric::L2,
+        solver: solver.parse().unwrap(),
         error: FitErrors {
             metric_rmse: err,
             rmse: err,

@@ -40,8 +40,8 @@ fn report(model: &str, params: &str, solver: &str, err: f64) -> FitReport {
         material,
         params: p,
         channels: None,
-        metric: "l2".into(),
-        solver: solver.into(),
+        metric: brdfkit::fit::Metric::L2,
+        solver: solver.parse().unwrap(),
         error: FitErrors {
             metric_rmse: err,
             rmse: err,

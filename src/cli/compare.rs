@@ -2,9 +2,10 @@
 //! with pictures.
 
 use anyhow::Context;
+use brdfkit::bases::Fixed;
 use brdfkit::fit::{compare, FitConfig, FitReport, Metric, SolverKind};
 use brdfkit::measured::{format_of, load_brdf, load_samples, Format, LoadOptions};
-use brdfkit::models::{ModelKind, Params};
+use brdfkit::models::ModelKind;
 use brdfkit::render::report::{fmt_num, ReportOptions};
 use brdfkit::render::write_compare_report_with;
 use brdfkit::{Brdf, Error};
@@ -163,7 +164,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     let config = FitConfig {
         metric: Metric::parse(&args.metric).map_err(usage)?,
-        fixed: Params::parse(&args.fix).map_err(usage)?,
+        fixed: Fixed::parse(
+            &args.fix,
+            &unique.iter().map(|m| m.params()).collect::<Vec<_>>(),
+        )
+        .map_err(usage)?,
         ..FitConfig::default()
     };
     let max_theta = match args.max_theta {
@@ -275,7 +280,7 @@ fn print_table(
     n: usize,
     md: &Path,
 ) -> std::io::Result<()> {
-    let metric = reports.first().map_or("l2", |r| r.metric.as_str());
+    let metric = reports.first().map_or("l2", |r| r.metric.name());
     writeln!(w, "{} ({n} samples, metric {metric})", file.display())?;
     let head = [
         "rank",
@@ -295,7 +300,7 @@ fn print_table(
             [
                 (k + 1).to_string(),
                 r.model.name().to_string(),
-                r.solver.clone(),
+                r.solver.to_string(),
                 fmt_num(r.error.metric_rmse),
                 fmt_num(r.error.rmse),
                 fmt_num(r.error.relative_rmse),

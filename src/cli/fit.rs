@@ -1,9 +1,10 @@
 //! `brdfkit fit`: fit a model to a table and report parameters and errors.
 
 use anyhow::Context;
+use brdfkit::bases::Fixed;
 use brdfkit::fit::{fit, FitConfig, FitReport, Metric, ParamValue, SolverKind};
 use brdfkit::measured::{load_samples, LoadOptions};
-use brdfkit::models::{ModelKind, Params};
+use brdfkit::models::ModelKind;
 use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -15,11 +16,12 @@ Examples:
   brdfkit fit phong.csv --model phong --json
   brdfkit fit ../shared/data/cornell/krylon_blue.astm --model cook-torrance
   brdfkit fit blue.binary --model phong --fix lobe=halfway --metric cosine --max-theta 80
+  brdfkit fit chrome.binary --model cook-torrance --lobes 2 --fix d=ggx,g=smith
 
 FILE may be CSV, MERL .binary, ASTM .astm or EXR (detected by extension and
 content). --fix takes options and fixed values (k=v,…), which are not optimised.
 Metrics: l2 (on R), cosine (on R·cos θi, solid-angle weighted), log
-(on ln(1 + R·cos θi)), relative. Solvers: brent (default), nelder-mead.")]
+(on ln(1 + R·cos θi)), relative. Solvers: brent (default), nelder-mead, lbfgs.")]
 pub struct Args {
     /// The table to fit.
     file: PathBuf,
@@ -35,9 +37,12 @@ pub struct Args {
     /// Fixed parameters and options, `k=v,…`.
     #[arg(long, default_value = "")]
     fix: String,
-    /// Outer solver: brent or nelder-mead.
+    /// Outer solver: brent, nelder-mead or lbfgs.
     #[arg(long, default_value = "brent")]
     solver: String,
+    /// Number of specular lobes (1 or 2): ρd + ρs₁·lobe(θ₁) + ρs₂·lobe(θ₂).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u8).range(1..=2))]
+    lobes: u8,
     /// Print one JSON object instead of a table.
     #[arg(long)]
     json: bool,
@@ -54,7 +59,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let config = FitConfig {
         metric: Metric::parse(&args.metric).map_err(usage)?,
         solver: SolverKind::parse(&args.solver).map_err(usage)?,
-        fixed: Params::parse(&args.fix).map_err(usage)?,
+        fixed: Fixed::parse(&args.fix, &[model.params()]).map_err(usage)?,
+        lobes: usize::from(args.lobes),
         ..FitConfig::default()
     };
     let max_theta = match args.max_theta {

@@ -65,6 +65,12 @@ impl Metric {
         !matches!(self, Metric::Log)
     }
 
+    /// True when the residual uses cos θi (cosine, log).
+    #[must_use]
+    pub fn uses_cos_i(self) -> bool {
+        matches!(self, Metric::Cosine | Metric::Log)
+    }
+
     /// The transform's floor for the relative metric from the data's maximum.
     #[must_use]
     pub fn relative_floor(y_max: f64) -> f64 {
@@ -112,6 +118,13 @@ impl Metric {
             Metric::Log => cos_i / (1.0 + r * cos_i),
             Metric::Relative => 1.0 / y.max(floor),
         }
+    }
+}
+
+impl std::str::FromStr for Metric {
+    type Err = crate::Error;
+    fn from_str(s: &str) -> crate::Result<Self> {
+        Metric::parse(s)
     }
 }
 

@@ -1,21 +1,11 @@
 //! [`FitReport`]: what a fit found, how well it fits and what it cost.
 
 use crate::models::{Material, ModelKind};
+use crate::spectrum::Channels;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
-/// A parameter value in a report: a shape parameter is a number, a
-/// per-channel coefficient an array in channel order, an option a word.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(untagged)]
-pub enum ParamValue {
-    /// A scalar (f, m, or a coefficient of a single-channel table).
-    Number(f64),
-    /// One value per channel.
-    Channels(Vec<f64>),
-    /// An option (`lobe`, `d`, …).
-    Word(String),
-}
+pub use crate::bases::ParamValue;
 
 /// The channel layout in a report: `null` (mono), `["r","g","b"]`, or
 /// `{"lambda_nm": [...]}`.
@@ -81,13 +71,15 @@ pub struct FitReport {
     pub params: BTreeMap<String, ParamValue>,
     /// Channel layout of the coefficients.
     pub channels: Option<ChannelsJson>,
-    /// Metric name.
-    pub metric: String,
-    /// Outer solver name.
-    pub solver: String,
+    /// The metric (serialised by name).
+    pub metric: super::Metric,
+    /// The outer solver (serialised by name; `linear` for a fit without a
+    /// shape search).
+    pub solver: super::SolverKind,
     /// Error measures.
     pub error: FitErrors,
-    /// Whether the solver met its tolerance.
+    /// Whether the outer solver met its tolerance and the polish reached
+    /// its fixed point (not its iteration limit).
     pub converged: bool,
     /// Outer-solver iterations (scan included).
     pub iterations: u64,
@@ -101,8 +93,8 @@ pub struct FitReport {
     /// (elapsed seconds, metric RMSE) after each iteration.
     pub trace: Vec<[f64; 2]>,
     /// Standard errors of the free parameters that are inside their bounds,
-    /// from s²(JᵀJ)⁻¹ at the solution (s² the residual variance of the
-    /// metric): the scale against which a recovered parameter is judged.
+    /// from the sandwich covariance of the polish at the solution: the
+    /// scale against which a recovered parameter is judged.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub std_errors: BTreeMap<String, ParamValue>,
     /// For spectral tables, the colours of the fitted ρd(λ) and ρs(λ) as
@@ -119,4 +111,39 @@ pub struct FitReport {
     pub samples: usize,
     /// The fitted model, ready to evaluate.
     pub material: Material,
+}
+
+/// The channel layout of a table as a report writes it.
+#[must_use]
+pub fn channels_json(ch: &Channels) -> Option<ChannelsJson> {
+    match ch {
+        Channels::Mono => None,
+        Channels::Rgb => Some(ChannelsJson::Names(ch.names())),
+        Channels::Spectral(l) => Some(ChannelsJson::Spectral {
+            lambda_nm: l.clone(),
+        }),
+    }
+}
+
+/// For a spectral table, the colours of a material's spectral coefficients
+/// (`rho_d`, `rho_s`, …) as reflectances under D65; empty otherwise.
+#[must_use]
+pub fn colours(
+    material: &Material,
+    ch: &Channels,
+) -> BTreeMap<String, crate::colour::ColourSummary> {
+    use crate::bases::ModelValue;
+    use crate::colour::{spectrum_summary, Illuminant};
+    let mut out = BTreeMap::new();
+    if !matches!(ch, Channels::Spectral(_)) {
+        return out;
+    }
+    for (name, v) in material.param_values() {
+        if let ModelValue::Spectrum(s @ crate::Spectrum::Sampled { .. }) = &v {
+            if name.starts_with("rho_") {
+                out.insert(name, spectrum_summary(s, Illuminant::D65));
+            }
+        }
+    }
+    out
 }

@@ -36,10 +36,10 @@
 //! the G terms vanish at least as fast as the cosines, so grazing angles stay
 //! finite.
 
+use crate::bases::{eval_pair, FitModel, Fixed, ModelValue, ParamSpec, Role};
 use crate::brdf::{Brdf, DirectionPairsRef};
 use crate::fresnel::{self, FresnelKind};
-use crate::geometry::INV_PI;
-use crate::microfacet::{Distribution, Masking};
+use crate::microfacet::{DShape, Distribution, HalfGeom, Masking};
 use crate::{Error, Result, Spectrum};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
@@ -47,25 +47,130 @@ use serde::{Deserialize, Serialize};
 /// Smallest roughness used in evaluation (larger m are used as given).
 pub const M_MIN: f64 = 1e-7;
 
+/// The parameter table.
+pub const PARAMS: &[ParamSpec] = &[
+    ParamSpec::coefficient("rho_d", "diffuse albedo"),
+    ParamSpec::coefficient("rho_s", "specular scale"),
+    ParamSpec::log_shape(
+        "m",
+        (0.0, 10.0),
+        true,
+        (1e-3, 1.5),
+        "roughness: RMS slope (Beckmann) or α (GGX), shared by all channels",
+    ),
+    ParamSpec::with(
+        "f0",
+        Role::Mix,
+        (0.0, 1.0),
+        false,
+        "Schlick's normal-incidence reflectance",
+    ),
+    ParamSpec::with(
+        "eta",
+        Role::Constant,
+        (1e-6, 1e3),
+        false,
+        "real index (dielectric, conductor)",
+    ),
+    ParamSpec::with(
+        "k",
+        Role::Constant,
+        (0.0, 1e3),
+        false,
+        "extinction coefficient (conductor)",
+    ),
+    ParamSpec::choice("d", &["beckmann", "ggx"], "microfacet distribution"),
+    ParamSpec::choice(
+        "g",
+        &["vcavity", "smith", "smith-correlated"],
+        "masking–shadowing term",
+    ),
+    ParamSpec::choice(
+        "fresnel",
+        &["schlick", "dielectric", "conductor"],
+        "Fresnel term",
+    ),
+];
+
+const M: &ParamSpec = &PARAMS[2];
+const F0: &ParamSpec = &PARAMS[3];
+const ETA: &ParamSpec = &PARAMS[4];
+const K: &ParamSpec = &PARAMS[5];
+
+/// The Fresnel term with its coefficients: a wrong combination (a Schlick
+/// term with an η) cannot be built.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Fresnel {
+    /// Schlick's approximation with F0.
+    Schlick(Spectrum),
+    /// Exact dielectric with η.
+    Dielectric(Spectrum),
+    /// Exact conductor with η and k.
+    Conductor(Spectrum, Spectrum),
+}
+
+impl Fresnel {
+    /// The kind.
+    #[must_use]
+    pub fn kind(&self) -> FresnelKind {
+        match self {
+            Fresnel::Schlick(_) => FresnelKind::Schlick,
+            Fresnel::Dielectric(_) => FresnelKind::Dielectric,
+            Fresnel::Conductor(..) => FresnelKind::Conductor,
+        }
+    }
+
+    fn check(&self) -> Result<()> {
+        match self {
+            Fresnel::Schlick(f0) => F0.check_spectrum(f0),
+            Fresnel::Dielectric(eta) => ETA.check_spectrum(eta),
+            Fresnel::Conductor(eta, k) => {
+                ETA.check_spectrum(eta)?;
+                K.check_spectrum(k)
+            }
+        }
+    }
+
+    fn at(&self, lambda_nm: f64) -> (FresnelAt, f64) {
+        match self {
+            Fresnel::Schlick(f0) => (FresnelAt::Schlick, f0.at(lambda_nm)),
+            Fresnel::Dielectric(eta) => (FresnelAt::Dielectric(eta.at(lambda_nm)), 0.0),
+            Fresnel::Conductor(eta, k) => (
+                FresnelAt::Conductor(eta.at(lambda_nm), k.at(lambda_nm)),
+                0.0,
+            ),
+        }
+    }
+}
+
+/// The Fresnel term at one wavelength, as the lobe uses it: Schlick's F0 is
+/// the mix parameter (F = c⁵ + F0·(1 − c⁵), c = 1 − cos θd), the exact terms
+/// carry their constants.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum FresnelAt {
+    /// Schlick (F0 mixes the lobe's two parts).
+    Schlick,
+    /// Exact dielectric with η.
+    Dielectric(f64),
+    /// Exact conductor with η and k.
+    Conductor(f64, f64),
+}
+
 /// The Cook–Torrance BRDF.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "CookTorranceParams")]
+#[serde(try_from = "CookTorranceParams", into = "CookTorranceParams")]
 pub struct CookTorrance {
     rho_d: Spectrum,
     rho_s: Spectrum,
     m: f64,
     d: Distribution,
     g: Masking,
-    fresnel: FresnelKind,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    f0: Option<Spectrum>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    eta: Option<Spectrum>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    k: Option<Spectrum>,
+    fresnel: Fresnel,
 }
 
-#[derive(Deserialize)]
+/// The JSON form: options as words, the Fresnel coefficients by name.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 struct CookTorranceParams {
     rho_d: Spectrum,
     rho_s: Spectrum,
@@ -76,8 +181,11 @@ struct CookTorranceParams {
     g: Masking,
     #[serde(default)]
     fresnel: FresnelKind,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     f0: Option<Spectrum>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     eta: Option<Spectrum>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     k: Option<Spectrum>,
 }
 
@@ -88,6 +196,27 @@ impl TryFrom<CookTorranceParams> for CookTorrance {
             .distribution(p.d)
             .masking(p.g)
             .fresnel(p.fresnel, p.f0, p.eta, p.k)
+    }
+}
+
+impl From<CookTorrance> for CookTorranceParams {
+    fn from(c: CookTorrance) -> Self {
+        let (f0, eta, k) = match c.fresnel.clone() {
+            Fresnel::Schlick(f0) => (Some(f0), None, None),
+            Fresnel::Dielectric(eta) => (None, Some(eta), None),
+            Fresnel::Conductor(eta, k) => (None, Some(eta), Some(k)),
+        };
+        CookTorranceParams {
+            rho_d: c.rho_d,
+            rho_s: c.rho_s,
+            m: c.m,
+            d: c.d,
+            g: c.g,
+            fresnel: c.fresnel.kind(),
+            f0,
+            eta,
+            k,
+        }
     }
 }
 
@@ -118,21 +247,21 @@ impl CookTorranceBuilder {
 
     /// Schlick Fresnel with F0.
     pub fn schlick(self, f0: Spectrum) -> Result<CookTorrance> {
-        self.fresnel(FresnelKind::Schlick, Some(f0), None, None)
+        self.with_fresnel(Fresnel::Schlick(f0))
     }
 
     /// Exact dielectric Fresnel with η.
     pub fn dielectric(self, eta: Spectrum) -> Result<CookTorrance> {
-        self.fresnel(FresnelKind::Dielectric, None, Some(eta), None)
+        self.with_fresnel(Fresnel::Dielectric(eta))
     }
 
     /// Exact conductor Fresnel with η and k.
     pub fn conductor(self, eta: Spectrum, k: Spectrum) -> Result<CookTorrance> {
-        self.fresnel(FresnelKind::Conductor, None, Some(eta), Some(k))
+        self.with_fresnel(Fresnel::Conductor(eta, k))
     }
 
     /// Completes the model with the Fresnel term `kind` and the parameters it
-    /// needs (others must be `None`).
+    /// needs (the others must be `None`): the form of `k=v` lists and JSON.
     pub fn fresnel(
         self,
         kind: FresnelKind,
@@ -140,88 +269,51 @@ impl CookTorranceBuilder {
         eta: Option<Spectrum>,
         k: Option<Spectrum>,
     ) -> Result<CookTorrance> {
-        self.rho_d.check_range("rho_d", 0.0, 1.0)?;
-        self.rho_s.check_range("rho_s", 0.0, 1.0)?;
-        if !(self.m.is_finite() && self.m > 0.0 && self.m <= 10.0) {
-            return Err(Error::param(
-                "m",
-                format!("roughness {} is outside (0, 10]", self.m),
-            ));
-        }
-        let need = |name: &str, v: &Option<Spectrum>| -> Result<()> {
-            if v.is_none() {
-                return Err(Error::param(
-                    name,
-                    format!("required by fresnel={}", kind.name()),
-                ));
-            }
-            Ok(())
+        let need = |spec: &ParamSpec, v: Option<Spectrum>| -> Result<Spectrum> {
+            v.ok_or_else(|| Error::param(spec.name, format!("required by fresnel={}", kind.name())))
         };
-        let forbid = |name: &str, v: &Option<Spectrum>| -> Result<()> {
-            if v.is_some() {
-                return Err(Error::param(
-                    name,
+        let forbid = |spec: &ParamSpec, v: &Option<Spectrum>| -> Result<()> {
+            match v {
+                Some(_) => Err(Error::param(
+                    spec.name,
                     format!("not used by fresnel={}", kind.name()),
-                ));
+                )),
+                None => Ok(()),
             }
-            Ok(())
         };
-        match kind {
+        let fresnel = match kind {
             FresnelKind::Schlick => {
-                need("f0", &f0)?;
-                forbid("eta", &eta)?;
-                forbid("k", &k)?;
+                forbid(ETA, &eta)?;
+                forbid(K, &k)?;
+                Fresnel::Schlick(need(F0, f0)?)
             }
             FresnelKind::Dielectric => {
-                need("eta", &eta)?;
-                forbid("f0", &f0)?;
-                forbid("k", &k)?;
+                forbid(F0, &f0)?;
+                forbid(K, &k)?;
+                Fresnel::Dielectric(need(ETA, eta)?)
             }
             FresnelKind::Conductor => {
-                need("eta", &eta)?;
-                need("k", &k)?;
-                forbid("f0", &f0)?;
+                forbid(F0, &f0)?;
+                let eta = need(ETA, eta)?;
+                Fresnel::Conductor(eta, need(K, k)?)
             }
-        }
-        if let Some(f0) = &f0 {
-            f0.check_range("f0", 0.0, 1.0)?;
-        }
-        if let Some(eta) = &eta {
-            eta.check_range("eta", 1e-6, 1e3)?;
-        }
-        if let Some(k) = &k {
-            k.check_range("k", 0.0, 1e3)?;
-        }
+        };
+        self.with_fresnel(fresnel)
+    }
+
+    fn with_fresnel(self, fresnel: Fresnel) -> Result<CookTorrance> {
+        PARAMS[0].check_spectrum(&self.rho_d)?;
+        PARAMS[1].check_spectrum(&self.rho_s)?;
+        M.check(self.m)?;
+        fresnel.check()?;
         Ok(CookTorrance {
             rho_d: self.rho_d,
             rho_s: self.rho_s,
             m: self.m,
             d: self.d,
             g: self.g,
-            fresnel: kind,
-            f0,
-            eta,
-            k,
+            fresnel,
         })
-    }
-}
-
-/// The Fresnel term with its coefficients evaluated at one wavelength.
-#[derive(Debug, Clone, Copy)]
-enum FresnelAt {
-    Schlick(f64),
-    Dielectric(f64),
-    Conductor(f64, f64),
-}
-
-impl FresnelAt {
-    #[inline(always)]
-    fn eval(self, cos_d: f64) -> f64 {
-        match self {
-            FresnelAt::Schlick(f0) => fresnel::schlick(f0, cos_d),
-            FresnelAt::Dielectric(eta) => fresnel::dielectric(eta, cos_d),
-            FresnelAt::Conductor(eta, k) => fresnel::conductor(eta, k, cos_d),
-        }
     }
 }
 
@@ -269,94 +361,368 @@ impl CookTorrance {
     pub fn masking(&self) -> Masking {
         self.g
     }
+    /// The Fresnel term.
+    #[must_use]
+    pub fn fresnel(&self) -> &Fresnel {
+        &self.fresnel
+    }
     /// Fresnel kind.
     #[must_use]
     pub fn fresnel_kind(&self) -> FresnelKind {
-        self.fresnel
+        self.fresnel.kind()
     }
     /// Schlick F0, when the Fresnel term is Schlick's.
     #[must_use]
     pub fn f0(&self) -> Option<&Spectrum> {
-        self.f0.as_ref()
+        match &self.fresnel {
+            Fresnel::Schlick(f0) => Some(f0),
+            _ => None,
+        }
     }
     /// η, for the exact Fresnel terms.
     #[must_use]
     pub fn eta(&self) -> Option<&Spectrum> {
-        self.eta.as_ref()
+        match &self.fresnel {
+            Fresnel::Dielectric(eta) | Fresnel::Conductor(eta, _) => Some(eta),
+            Fresnel::Schlick(_) => None,
+        }
     }
     /// k, for the conductor Fresnel term.
     #[must_use]
     pub fn k(&self) -> Option<&Spectrum> {
-        self.k.as_ref()
-    }
-
-    fn fresnel_at(&self, lambda_nm: f64) -> FresnelAt {
-        let at = |s: &Option<Spectrum>| s.as_ref().map_or(0.0, |s| s.at(lambda_nm));
-        match self.fresnel {
-            FresnelKind::Schlick => FresnelAt::Schlick(at(&self.f0)),
-            FresnelKind::Dielectric => FresnelAt::Dielectric(at(&self.eta)),
-            FresnelKind::Conductor => FresnelAt::Conductor(at(&self.eta), at(&self.k)),
+        match &self.fresnel {
+            Fresnel::Conductor(_, k) => Some(k),
+            _ => None,
         }
     }
 
-    /// The specular factor F·D·G/(4 cos θi cos θv) without ρs, capped at
-    /// `f64::MAX` (V-cavity's exact value grows as 1/cos² at a grazing mirror
-    /// pair and leaves the f64 range below cos θ ≈ 1e-154).
-    #[inline(always)]
-    fn lobe(&self, fr: FresnelAt, m: f64, wi: DVec3, wv: DVec3) -> f64 {
+    /// The options at one wavelength and the mix value (F0) there.
+    fn options_at(&self, lambda_nm: f64) -> (CtOptions, f64) {
+        let (fresnel, f0) = self.fresnel.at(lambda_nm);
+        (
+            CtOptions {
+                d: self.d,
+                g: self.g,
+                fresnel,
+            },
+            f0,
+        )
+    }
+}
+
+/// The options of a Cook–Torrance fit: D, G and the Fresnel term (an exact
+/// term with channel-independent constants).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CtOptions {
+    /// Distribution.
+    pub d: Distribution,
+    /// Masking.
+    pub g: Masking,
+    /// Fresnel term.
+    pub fresnel: FresnelAt,
+}
+
+/// Per-pair geometry of the lobe.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct CtGeom {
+    h: HalfGeom,
+    cos_i: f64,
+    cos_v: f64,
+    /// cos θd = ωv·ĥ.
+    v_h: f64,
+    /// V-cavity's G/(4 cos θi cos θv), which does not depend on m.
+    g4_vcavity: f64,
+    /// Schlick's (1 − cos θd)⁵, or the exact F(θd).
+    fr: f64,
+}
+
+/// The roughness with its distribution constants.
+#[derive(Debug, Clone, Copy)]
+pub struct CtPrepared {
+    m: f64,
+    ds: DShape,
+}
+
+fn parse_d(w: &str) -> Option<Distribution> {
+    match w {
+        "beckmann" => Some(Distribution::Beckmann),
+        "ggx" => Some(Distribution::Ggx),
+        _ => None,
+    }
+}
+
+fn parse_g(w: &str) -> Option<Masking> {
+    match w {
+        "vcavity" => Some(Masking::Vcavity),
+        "smith" => Some(Masking::Smith),
+        "smith-correlated" => Some(Masking::SmithCorrelated),
+        _ => None,
+    }
+}
+
+fn parse_fresnel(w: &str) -> Option<FresnelKind> {
+    match w {
+        "schlick" => Some(FresnelKind::Schlick),
+        "dielectric" => Some(FresnelKind::Dielectric),
+        "conductor" => Some(FresnelKind::Conductor),
+        _ => None,
+    }
+}
+
+/// A channel-independent fixed constant.
+fn scalar_constant(fixed: &Fixed, spec: &ParamSpec, kind: FresnelKind) -> Result<f64> {
+    match fixed.spectrum(spec.name) {
+        None => Err(Error::param(
+            spec.name,
+            format!("fix it to fit with fresnel={}", kind.name()),
+        )),
+        Some(Spectrum::Constant(v)) => Ok(*v),
+        Some(_) => Err(Error::param(
+            spec.name,
+            "the fitter supports only a channel-independent value here",
+        )),
+    }
+}
+
+impl FitModel for CookTorrance {
+    type Options = CtOptions;
+    type Geom = CtGeom;
+    type Prepared = CtPrepared;
+    const NAME: &'static str = "cook-torrance";
+    const PARAMS: &'static [ParamSpec] = PARAMS;
+
+    fn options(fixed: &Fixed) -> Result<CtOptions> {
+        let kind = fixed.option(PARAMS, "fresnel", parse_fresnel)?;
+        let unused = |spec: &ParamSpec| -> Result<()> {
+            match fixed.get(spec.name) {
+                Some(_) => Err(Error::param(
+                    spec.name,
+                    format!("not used by fresnel={}", kind.name()),
+                )),
+                None => Ok(()),
+            }
+        };
+        let fresnel = match kind {
+            FresnelKind::Schlick => {
+                unused(ETA)?;
+                unused(K)?;
+                FresnelAt::Schlick
+            }
+            FresnelKind::Dielectric => {
+                unused(F0)?;
+                unused(K)?;
+                FresnelAt::Dielectric(scalar_constant(fixed, ETA, kind)?)
+            }
+            FresnelKind::Conductor => {
+                unused(F0)?;
+                FresnelAt::Conductor(
+                    scalar_constant(fixed, ETA, kind)?,
+                    scalar_constant(fixed, K, kind)?,
+                )
+            }
+        };
+        Ok(CtOptions {
+            d: fixed.option(PARAMS, "d", parse_d)?,
+            g: fixed.option(PARAMS, "g", parse_g)?,
+            fresnel,
+        })
+    }
+
+    fn mixes(o: &CtOptions) -> bool {
+        o.fresnel == FresnelAt::Schlick
+    }
+
+    #[inline]
+    fn geom(o: &CtOptions, wi: DVec3, wv: DVec3) -> CtGeom {
         let mut hs = wi + wv;
-        let len2 = hs.length_squared();
-        if len2 < 1e-200 {
+        if hs.length_squared() < 1e-200 {
             // a grazing mirror pair: rescale before normalising so the
             // squared length does not underflow
             hs /= hs.abs().max_element();
         }
-        // both z > 0 here, so |hs| > 0
+        // both z > 0 (the caller's contract), so |hs| > 0
         let h = hs / hs.length();
-        let cos_h = h.z;
-        let d = self.d.d(cos_h, m);
-        if d == 0.0 {
-            return 0.0;
-        }
         let v_h = wv.dot(h).clamp(0.0, 1.0);
-        let g = self.g.g_over_4cos(self.d, m, wi.z, wv.z, cos_h, v_h);
-        if g == 0.0 {
-            return 0.0;
+        let fr = match o.fresnel {
+            FresnelAt::Schlick => (1.0 - v_h).powi(5),
+            FresnelAt::Dielectric(eta) => fresnel::dielectric(eta, v_h),
+            FresnelAt::Conductor(eta, k) => fresnel::conductor(eta, k, v_h),
+        };
+        let g4_vcavity = if o.g == Masking::Vcavity {
+            Masking::Vcavity.g_over_4cos(o.d, 1.0, wi.z, wv.z, h.z, v_h)
+        } else {
+            0.0
+        };
+        CtGeom {
+            h: HalfGeom::new(h.z),
+            cos_i: wi.z,
+            cos_v: wv.z,
+            v_h,
+            g4_vcavity,
+            fr,
         }
-        (fr.eval(v_h) * d * g).min(f64::MAX)
     }
+
+    #[inline(always)]
+    fn prepare(o: &CtOptions, shape: &[f64]) -> CtPrepared {
+        let m = shape[0].max(M_MIN);
+        CtPrepared {
+            m,
+            ds: DShape::new(o.d, m),
+        }
+    }
+
+    /// D·G/(4 cos θi cos θv) times F = c⁵ + F0(1 − c⁵) (Schlick: the parts
+    /// [D·G4·c⁵, D·G4·(1 − c⁵)]) or the exact F; capped at `f64::MAX`
+    /// (V-cavity's exact value grows as 1/cos² at a grazing mirror pair).
+    #[inline(always)]
+    fn lobe(o: &CtOptions, g: &CtGeom, p: &CtPrepared) -> [f64; 2] {
+        let d = p.ds.eval(&g.h);
+        if d == 0.0 {
+            return [0.0, 0.0];
+        }
+        let g4 = match o.g {
+            Masking::Vcavity => g.g4_vcavity,
+            smith => smith.g_over_4cos(o.d, p.m, g.cos_i, g.cos_v, g.h.cos_h, g.v_h),
+        };
+        let dg = (d * g4).min(f64::MAX);
+        match o.fresnel {
+            FresnelAt::Schlick => [dg * g.fr, dg * (1.0 - g.fr)],
+            _ => [dg * g.fr, 0.0],
+        }
+    }
+
+    /// Analytic in ln m for V-cavity (G does not depend on m): ∂ln D/∂ln m;
+    /// the Smith terms use the default central difference.
+    fn lobe_grad(o: &CtOptions, g: &CtGeom, shape: &[f64], grad: &mut [[f64; 2]]) -> [f64; 2] {
+        if o.g != Masking::Vcavity {
+            return default_grad(o, g, shape, grad);
+        }
+        let p = Self::prepare(o, shape);
+        let v = Self::lobe(o, g, &p);
+        let dl = p.ds.dlog_dlogm(&g.h);
+        grad[0] = [v[0] * dl, v[1] * dl];
+        v
+    }
+
+    /// Beckmann: 5/8·tan²θh, so that the reach test (reach/m² > 50) drops a
+    /// pair only where exp(−tan²θh/m²) < e^−80 — far below any grazing
+    /// factor 1/cos⁴θh ≤ 10¹⁶. GGX's polynomial tail reaches everywhere.
+    fn reach(o: &CtOptions, g: &CtGeom) -> f64 {
+        let zero = g.h.cos_h <= 0.0
+            || (o.g == Masking::Vcavity && g.g4_vcavity == 0.0)
+            || (o.d == Distribution::Beckmann && g.h.inv_c4 == 0.0);
+        if zero {
+            f64::INFINITY
+        } else if o.d == Distribution::Beckmann {
+            0.625 * g.h.tan2_h
+        } else {
+            0.0
+        }
+    }
+
+    fn sharpness(o: &CtOptions, shape: &[f64]) -> f64 {
+        match o.d {
+            Distribution::Beckmann => 1.0 / (shape[0] * shape[0]),
+            Distribution::Ggx => 0.0,
+        }
+    }
+
+    fn assemble(
+        o: &CtOptions,
+        rho_d: Spectrum,
+        rho_s: Spectrum,
+        shape: &[f64],
+        mix: Option<Spectrum>,
+    ) -> Result<Self> {
+        let b = CookTorrance::builder(rho_d, rho_s, shape[0])
+            .distribution(o.d)
+            .masking(o.g);
+        match o.fresnel {
+            FresnelAt::Schlick => b.schlick(mix.unwrap_or(Spectrum::Constant(0.0))),
+            FresnelAt::Dielectric(eta) => b.dielectric(eta.into()),
+            FresnelAt::Conductor(eta, k) => b.conductor(eta.into(), k.into()),
+        }
+    }
+
+    /// η and k may be spectra in a material (the fitter needs them
+    /// channel-independent).
+    fn from_fixed(fixed: &Fixed) -> Result<Self> {
+        let need = |spec: &ParamSpec| -> Result<Spectrum> {
+            fixed
+                .spectrum(spec.name)
+                .cloned()
+                .ok_or_else(|| Error::param(spec.name, "missing"))
+        };
+        let m = fixed
+            .number(M.name)
+            .ok_or_else(|| Error::param(M.name, "missing"))?;
+        let spec = |s: &ParamSpec| fixed.spectrum(s.name).cloned();
+        CookTorrance::builder(need(&PARAMS[0])?, need(&PARAMS[1])?, m)
+            .distribution(fixed.option(PARAMS, "d", parse_d)?)
+            .masking(fixed.option(PARAMS, "g", parse_g)?)
+            .fresnel(
+                fixed.option(PARAMS, "fresnel", parse_fresnel)?,
+                spec(F0),
+                spec(ETA),
+                spec(K),
+            )
+    }
+
+    fn param_values(&self) -> Vec<(&'static str, ModelValue)> {
+        let mut v = vec![
+            ("rho_d", ModelValue::Spectrum(self.rho_d.clone())),
+            ("rho_s", ModelValue::Spectrum(self.rho_s.clone())),
+            ("m", ModelValue::Number(self.m)),
+        ];
+        match &self.fresnel {
+            Fresnel::Schlick(f0) => v.push(("f0", ModelValue::Spectrum(f0.clone()))),
+            Fresnel::Dielectric(eta) => v.push(("eta", ModelValue::Spectrum(eta.clone()))),
+            Fresnel::Conductor(eta, k) => {
+                v.push(("eta", ModelValue::Spectrum(eta.clone())));
+                v.push(("k", ModelValue::Spectrum(k.clone())));
+            }
+        }
+        v.push(("d", ModelValue::Word(self.d.name())));
+        v.push(("g", ModelValue::Word(self.g.name())));
+        v.push(("fresnel", ModelValue::Word(self.fresnel.kind().name())));
+        v
+    }
+}
+
+/// The trait's default central difference (named, so the override can fall
+/// back to it).
+fn default_grad(o: &CtOptions, g: &CtGeom, shape: &[f64], grad: &mut [[f64; 2]]) -> [f64; 2] {
+    let h = 1e-5;
+    let v = CookTorrance::lobe(o, g, &CookTorrance::prepare(o, shape));
+    let a = CookTorrance::lobe(o, g, &CookTorrance::prepare(o, &[shape[0] * f64::exp(h)]));
+    let b = CookTorrance::lobe(o, g, &CookTorrance::prepare(o, &[shape[0] * f64::exp(-h)]));
+    grad[0] = [(a[0] - b[0]) / (2.0 * h), (a[1] - b[1]) / (2.0 * h)];
+    v
 }
 
 impl Brdf for CookTorrance {
     fn eval_dir(&self, lambda_nm: f64, wi: DVec3, wv: DVec3) -> f64 {
-        if wi.z <= 0.0 || wv.z <= 0.0 {
-            return 0.0;
-        }
-        let diffuse = self.rho_d.at(lambda_nm) * INV_PI;
-        let ks = self.rho_s.at(lambda_nm);
-        if ks == 0.0 {
-            return diffuse;
-        }
-        let m = self.m.max(M_MIN);
-        diffuse + ks * self.lobe(self.fresnel_at(lambda_nm), m, wi, wv)
+        let (o, f0) = self.options_at(lambda_nm);
+        let p = <CookTorrance as FitModel>::prepare(&o, &[self.m]);
+        eval_pair::<CookTorrance>(
+            &o,
+            &p,
+            self.rho_d.at(lambda_nm),
+            self.rho_s.at(lambda_nm),
+            f0,
+            wi,
+            wv,
+        )
     }
 
-    fn eval_batch(&self, lambda_nm: f64, p: DirectionPairsRef<'_>, out: &mut [f64]) {
-        let n = p.len().min(out.len());
-        let kd = self.rho_d.at(lambda_nm) * INV_PI;
-        let ks = self.rho_s.at(lambda_nm);
-        let fr = self.fresnel_at(lambda_nm);
-        let m = self.m.max(M_MIN);
-        for (k, o) in out.iter_mut().enumerate().take(n) {
-            let wi = p.wi(k);
-            let wv = p.wv(k);
-            *o = if wi.z <= 0.0 || wv.z <= 0.0 {
-                0.0
-            } else if ks == 0.0 {
-                kd
-            } else {
-                kd + ks * self.lobe(fr, m, wi, wv)
-            };
+    fn eval_batch(&self, lambda_nm: f64, pairs: DirectionPairsRef<'_>, out: &mut [f64]) {
+        let n = pairs.len().min(out.len());
+        let (o, f0) = self.options_at(lambda_nm);
+        let p = <CookTorrance as FitModel>::prepare(&o, &[self.m]);
+        let (kd, ks) = (self.rho_d.at(lambda_nm), self.rho_s.at(lambda_nm));
+        for (k, v) in out.iter_mut().enumerate().take(n) {
+            *v = eval_pair::<CookTorrance>(&o, &p, kd, ks, f0, pairs.wi(k), pairs.wv(k));
         }
     }
 }

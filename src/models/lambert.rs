@@ -11,6 +11,7 @@
 //!
 //! Directional albedo: exactly ρd for every θi. Reciprocal.
 
+use crate::bases::{FitModel, Fixed, ModelValue, ParamSpec};
 use crate::brdf::{Brdf, DirectionPairsRef};
 use crate::geometry::INV_PI;
 use crate::{Result, Spectrum};
@@ -25,6 +26,7 @@ pub struct Lambert {
 }
 
 #[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
 struct LambertParams {
     rho_d: Spectrum,
 }
@@ -36,10 +38,13 @@ impl TryFrom<LambertParams> for Lambert {
     }
 }
 
+/// The parameter table.
+pub const PARAMS: &[ParamSpec] = &[ParamSpec::coefficient("rho_d", "diffuse albedo")];
+
 impl Lambert {
     /// A Lambertian BRDF; ρd must lie in [0, 1].
     pub fn new(rho_d: Spectrum) -> Result<Self> {
-        rho_d.check_range("rho_d", 0.0, 1.0)?;
+        PARAMS[0].check_spectrum(&rho_d)?;
         Ok(Lambert { rho_d })
     }
 
@@ -64,6 +69,37 @@ impl Brdf for Lambert {
         for ((o, &zi), &zv) in out.iter_mut().zip(pairs.wi_z).zip(pairs.wv_z) {
             *o = if zi > 0.0 && zv > 0.0 { kd } else { 0.0 };
         }
+    }
+}
+
+/// No lobe: the fitter solves ρd alone.
+impl FitModel for Lambert {
+    type Options = ();
+    type Geom = ();
+    type Prepared = ();
+    const NAME: &'static str = "lambert";
+    const PARAMS: &'static [ParamSpec] = PARAMS;
+    const HAS_LOBE: bool = false;
+
+    fn options(_: &Fixed) -> Result<()> {
+        Ok(())
+    }
+    fn geom(_: &(), _: DVec3, _: DVec3) {}
+    fn prepare(_: &(), _: &[f64]) {}
+    fn lobe(_: &(), _: &(), _: &()) -> [f64; 2] {
+        [0.0, 0.0]
+    }
+    fn assemble(
+        _: &(),
+        rho_d: Spectrum,
+        _: Spectrum,
+        _: &[f64],
+        _: Option<Spectrum>,
+    ) -> Result<Self> {
+        Lambert::new(rho_d)
+    }
+    fn param_values(&self) -> Vec<(&'static str, ModelValue)> {
+        vec![("rho_d", ModelValue::Spectrum(self.rho_d.clone()))]
     }
 }
 

@@ -1,18 +1,25 @@
 //! Reflection models, one per file, and [`Material`]: any model by name.
+//!
+//! Each model file holds the model's formula and reference, its parameter
+//! table ([`crate::bases::ParamSpec`]), `eval` and its bases for the fitter
+//! ([`crate::bases::FitModel`]); nothing else restates them.
 
 pub mod cook_torrance;
 pub mod lambert;
 pub mod params;
 pub mod phong;
+pub mod sum;
 
-pub use cook_torrance::CookTorrance;
+pub use cook_torrance::{CookTorrance, Fresnel};
 pub use lambert::Lambert;
 pub use params::{Params, Value};
 pub use phong::{Lobe, Norm, Phong};
+pub use sum::Sum;
 
 pub use crate::fresnel::FresnelKind;
 pub use crate::microfacet::{Distribution, Masking};
 
+use crate::bases::{FitModel, Fixed, ModelValue, ParamSpec};
 use crate::brdf::{Brdf, DirectionPairsRef};
 use crate::{Error, Result};
 use glam::DVec3;
@@ -30,6 +37,15 @@ pub enum ModelKind {
     CookTorrance,
 }
 
+/// Something done with a model type: the one place that maps a
+/// [`ModelKind`] to its type, so generic code (the fitter) names no model.
+pub trait ModelVisitor {
+    /// The result.
+    type Output;
+    /// Runs with the model type `M`.
+    fn visit<M: FitModel + Into<Material>>(self) -> Self::Output;
+}
+
 impl ModelKind {
     /// Every family, in the order reports list them.
     pub const ALL: [ModelKind; 3] = [
@@ -38,38 +54,61 @@ impl ModelKind {
         ModelKind::CookTorrance,
     ];
 
+    /// Runs `v` with this family's model type.
+    pub fn visit<V: ModelVisitor>(self, v: V) -> V::Output {
+        match self {
+            ModelKind::Lambert => v.visit::<Lambert>(),
+            ModelKind::Phong => v.visit::<Phong>(),
+            ModelKind::CookTorrance => v.visit::<CookTorrance>(),
+        }
+    }
+
     /// The command-line name: `lambert`, `phong`, `cook-torrance`.
     #[must_use]
     pub fn name(self) -> &'static str {
-        match self {
-            ModelKind::Lambert => "lambert",
-            ModelKind::Phong => "phong",
-            ModelKind::CookTorrance => "cook-torrance",
-        }
+        self.params_and_name().1
     }
 
-    /// The family named `s` (also accepts `cook_torrance`, `ct`).
-    pub fn parse(s: &str) -> Result<Self> {
-        match s.trim().to_ascii_lowercase().as_str() {
-            "lambert" | "lambertian" => Ok(ModelKind::Lambert),
-            "phong" => Ok(ModelKind::Phong),
-            "cook-torrance" | "cook_torrance" | "cooktorrance" | "ct" => {
-                Ok(ModelKind::CookTorrance)
+    /// The family's parameter table.
+    #[must_use]
+    pub fn params(self) -> &'static [ParamSpec] {
+        self.params_and_name().0
+    }
+
+    fn params_and_name(self) -> (&'static [ParamSpec], &'static str) {
+        struct Table;
+        impl ModelVisitor for Table {
+            type Output = (&'static [ParamSpec], &'static str);
+            fn visit<M: FitModel>(self) -> Self::Output {
+                (M::PARAMS, M::NAME)
             }
-            _ => Err(Error::UnknownModel(s.to_string())),
         }
+        self.visit(Table)
+    }
+
+    /// The family named `s` (also accepts `cook_torrance`, `ct`, `lambertian`).
+    pub fn parse(s: &str) -> Result<Self> {
+        let t = s.trim().to_ascii_lowercase();
+        let alias = match t.as_str() {
+            "lambertian" => "lambert",
+            "cook_torrance" | "cooktorrance" | "ct" => "cook-torrance",
+            other => other,
+        };
+        ModelKind::ALL
+            .into_iter()
+            .find(|k| k.name() == alias)
+            .ok_or_else(|| Error::UnknownModel(s.to_string()))
     }
 
     /// Parameter names this family accepts (coefficients, shapes and options).
+    pub fn parameter_names(self) -> impl Iterator<Item = &'static str> {
+        self.params().iter().map(|p| p.name)
+    }
+
+    /// Every family's parameter table.
     #[must_use]
-    pub fn parameter_names(self) -> &'static [&'static str] {
-        match self {
-            ModelKind::Lambert => &["rho_d"],
-            ModelKind::Phong => &["rho_d", "rho_s", "f", "lobe", "norm"],
-            ModelKind::CookTorrance => {
-                &["rho_d", "rho_s", "m", "d", "g", "fresnel", "f0", "eta", "k"]
-            }
-        }
+    pub fn all_params() -> Vec<&'static [ParamSpec]> {
+        ModelKind::ALL.iter().map(|k| k.params()).collect()
     }
 }
 
@@ -77,74 +116,6 @@ impl std::fmt::Display for ModelKind {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(self.name())
     }
-}
-
-/// Parses a Phong lobe option word.
-#[must_use]
-pub fn parse_lobe(w: &str) -> Option<Lobe> {
-    match w {
-        "mirror" => Some(Lobe::Mirror),
-        "halfway" => Some(Lobe::Halfway),
-        _ => None,
-    }
-}
-
-/// Parses a Phong normalisation option word.
-#[must_use]
-pub fn parse_norm(w: &str) -> Option<Norm> {
-    match w {
-        "energy" => Some(Norm::Energy),
-        "none" => Some(Norm::None),
-        _ => None,
-    }
-}
-
-/// Parses a distribution option word.
-#[must_use]
-pub fn parse_distribution(w: &str) -> Option<Distribution> {
-    match w {
-        "beckmann" => Some(Distribution::Beckmann),
-        "ggx" => Some(Distribution::Ggx),
-        _ => None,
-    }
-}
-
-/// Parses a masking option word.
-#[must_use]
-pub fn parse_masking(w: &str) -> Option<Masking> {
-    match w {
-        "vcavity" | "v-cavity" => Some(Masking::Vcavity),
-        "smith" => Some(Masking::Smith),
-        "smith-correlated" => Some(Masking::SmithCorrelated),
-        _ => None,
-    }
-}
-
-/// Parses a Fresnel option word.
-#[must_use]
-pub fn parse_fresnel(w: &str) -> Option<FresnelKind> {
-    match w {
-        "schlick" => Some(FresnelKind::Schlick),
-        "dielectric" => Some(FresnelKind::Dielectric),
-        "conductor" => Some(FresnelKind::Conductor),
-        _ => None,
-    }
-}
-
-/// The option words of each option parameter, for messages and help.
-pub const OPTION_CHOICES: &[(&str, &[&str])] = &[
-    ("lobe", &["mirror", "halfway"]),
-    ("norm", &["energy", "none"]),
-    ("d", &["beckmann", "ggx"]),
-    ("g", &["vcavity", "smith", "smith-correlated"]),
-    ("fresnel", &["schlick", "dielectric", "conductor"]),
-];
-
-fn choices(key: &str) -> &'static [&'static str] {
-    OPTION_CHOICES
-        .iter()
-        .find(|(k, _)| *k == key)
-        .map_or(&[], |(_, c)| c)
 }
 
 /// Any reflection model, by family. Its JSON form is
@@ -158,16 +129,35 @@ pub enum Material {
     Phong(Phong),
     /// A Cook–Torrance BRDF.
     CookTorrance(CookTorrance),
+    /// A sum of materials (a model with several specular lobes).
+    Sum(Sum),
+}
+
+impl From<Lambert> for Material {
+    fn from(m: Lambert) -> Self {
+        Material::Lambert(m)
+    }
+}
+impl From<Phong> for Material {
+    fn from(m: Phong) -> Self {
+        Material::Phong(m)
+    }
+}
+impl From<CookTorrance> for Material {
+    fn from(m: CookTorrance) -> Self {
+        Material::CookTorrance(m)
+    }
 }
 
 impl Material {
-    /// The family.
+    /// The family (of the first part, for a sum).
     #[must_use]
     pub fn kind(&self) -> ModelKind {
         match self {
             Material::Lambert(_) => ModelKind::Lambert,
             Material::Phong(_) => ModelKind::Phong,
             Material::CookTorrance(_) => ModelKind::CookTorrance,
+            Material::Sum(s) => s.parts().first().map_or(ModelKind::Lambert, Material::kind),
         }
     }
 
@@ -184,47 +174,30 @@ impl Material {
         Self::from_params(ModelKind::parse(model)?, &Params::parse(params)?)
     }
 
-    /// A model of family `kind` from parsed parameters.
+    /// A model of family `kind` from parsed parameters; every name, value
+    /// and range is checked against the family's parameter table.
     pub fn from_params(kind: ModelKind, p: &Params) -> Result<Self> {
-        p.check_known(kind.name(), kind.parameter_names())?;
-        Ok(match kind {
-            ModelKind::Lambert => Material::Lambert(Lambert::new(p.spectrum("rho_d")?)?),
-            ModelKind::Phong => Material::Phong(Phong::new(
-                p.spectrum("rho_d")?,
-                p.spectrum("rho_s")?,
-                p.number("f")?,
-                p.option("lobe", Lobe::Mirror, choices("lobe"), parse_lobe)?,
-                p.option("norm", Norm::Energy, choices("norm"), parse_norm)?,
-            )?),
-            ModelKind::CookTorrance => {
-                let fresnel = p.option(
-                    "fresnel",
-                    FresnelKind::Schlick,
-                    choices("fresnel"),
-                    parse_fresnel,
-                )?;
-                Material::CookTorrance(
-                    CookTorrance::builder(
-                        p.spectrum("rho_d")?,
-                        p.spectrum("rho_s")?,
-                        p.number("m")?,
-                    )
-                    .distribution(p.option(
-                        "d",
-                        Distribution::Beckmann,
-                        choices("d"),
-                        parse_distribution,
-                    )?)
-                    .masking(p.option("g", Masking::Vcavity, choices("g"), parse_masking)?)
-                    .fresnel(
-                        fresnel,
-                        p.spectrum_opt("f0")?,
-                        p.spectrum_opt("eta")?,
-                        p.spectrum_opt("k")?,
-                    )?,
-                )
+        struct Build<'a>(&'a Params);
+        impl ModelVisitor for Build<'_> {
+            type Output = Result<Material>;
+            fn visit<M: FitModel + Into<Material>>(self) -> Result<Material> {
+                let fixed = Fixed::from_params(self.0, &[M::PARAMS]).map_err(|e| match e {
+                    Error::Param { name, reason } if reason.starts_with("unknown parameter") => {
+                        Error::param(
+                            name,
+                            reason.replacen(
+                                "unknown parameter",
+                                &format!("unknown parameter for {}", M::NAME),
+                                1,
+                            ),
+                        )
+                    }
+                    e => e,
+                })?;
+                M::from_fixed(&fixed).map(Into::into)
             }
-        })
+        }
+        kind.visit(Build(p))
     }
 
     /// The model as a trait object.
@@ -234,26 +207,34 @@ impl Material {
             Material::Lambert(m) => m,
             Material::Phong(m) => m,
             Material::CookTorrance(m) => m,
+            Material::Sum(m) => m,
+        }
+    }
+
+    /// Every parameter and option, in table order (a sum: the first part's
+    /// names, then each further part's with a suffix `_2`, `_3`, … on the
+    /// names it adds or changes).
+    #[must_use]
+    pub fn param_values(&self) -> Vec<(String, ModelValue)> {
+        match self {
+            Material::Lambert(m) => named(m.param_values()),
+            Material::Phong(m) => named(m.param_values()),
+            Material::CookTorrance(m) => named(m.param_values()),
+            Material::Sum(s) => s.param_values(),
         }
     }
 
     /// True when any coefficient is RGB.
     #[must_use]
     pub fn is_rgb(&self) -> bool {
-        use crate::Spectrum::Rgb;
-        let rgb = |s: &crate::Spectrum| matches!(s, Rgb(_));
-        match self {
-            Material::Lambert(l) => rgb(l.rho_d()),
-            Material::Phong(p) => rgb(p.rho_d()) || rgb(p.rho_s()),
-            Material::CookTorrance(c) => {
-                rgb(c.rho_d())
-                    || rgb(c.rho_s())
-                    || c.f0().is_some_and(rgb)
-                    || c.eta().is_some_and(rgb)
-                    || c.k().is_some_and(rgb)
-            }
-        }
+        self.param_values()
+            .iter()
+            .any(|(_, v)| matches!(v, ModelValue::Spectrum(crate::Spectrum::Rgb(_))))
     }
+}
+
+fn named(v: Vec<(&'static str, ModelValue)>) -> Vec<(String, ModelValue)> {
+    v.into_iter().map(|(k, v)| (k.to_string(), v)).collect()
 }
 
 impl Brdf for Material {

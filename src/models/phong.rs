@@ -35,6 +35,7 @@
 //! clamped to ≤ 1 against rounding. `eval_batch` uses the vectorisable
 //! [`crate::fastmath`] exp and ln (within 4·10⁻¹⁶ of the library functions).
 
+use crate::bases::{eval_pair, FitModel, Fixed, ModelValue, ParamSpec};
 use crate::brdf::{Brdf, DirectionPairsRef};
 use crate::geometry::INV_PI;
 use crate::{Error, Result, Spectrum};
@@ -123,17 +124,6 @@ impl Norm {
     }
 }
 
-/// `c^f` for c ∈ [0, 1], f ≥ 0, as exp(f ln c): exactly 0 for c = 0.
-#[inline(always)]
-#[must_use]
-pub fn pow_lobe(c: f64, f: f64) -> f64 {
-    if c <= 0.0 {
-        0.0
-    } else {
-        (f * c.ln()).exp()
-    }
-}
-
 /// The Phong BRDF.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "PhongParams")]
@@ -148,6 +138,7 @@ pub struct Phong {
 }
 
 #[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
 struct PhongParams {
     rho_d: Spectrum,
     rho_s: Spectrum,
@@ -165,20 +156,33 @@ impl TryFrom<PhongParams> for Phong {
     }
 }
 
-/// Smallest and largest accepted exponent.
-pub const F_RANGE: (f64, f64) = (1.0, 1e8);
+/// The parameter table.
+pub const PARAMS: &[ParamSpec] = &[
+    ParamSpec::coefficient("rho_d", "diffuse albedo"),
+    ParamSpec::coefficient("rho_s", "specular coefficient"),
+    ParamSpec::log_shape(
+        "f",
+        (1.0, 1e8),
+        false,
+        (1.0, 1e6),
+        "specular exponent, shared by all channels",
+    ),
+    ParamSpec::choice("lobe", &["mirror", "halfway"], "lobe cosine: r̂·v̂ or n̂·ĥ"),
+    ParamSpec::choice(
+        "norm",
+        &["energy", "none"],
+        "normalisation: (f+2)/(2π) | (f+8)/(8π), or 1",
+    ),
+];
+
+const F: &ParamSpec = &PARAMS[2];
 
 impl Phong {
-    /// A Phong BRDF; ρd, ρs ∈ [0, 1], f ∈ [`F_RANGE`].
+    /// A Phong BRDF; ρd, ρs ∈ [0, 1], f ∈ [1, 10⁸] (the table's ranges).
     pub fn new(rho_d: Spectrum, rho_s: Spectrum, f: f64, lobe: Lobe, norm: Norm) -> Result<Self> {
-        rho_d.check_range("rho_d", 0.0, 1.0)?;
-        rho_s.check_range("rho_s", 0.0, 1.0)?;
-        if !(f.is_finite() && f >= F_RANGE.0 && f <= F_RANGE.1) {
-            return Err(Error::param(
-                "f",
-                format!("exponent {f} is outside [{}, {:e}]", F_RANGE.0, F_RANGE.1),
-            ));
-        }
+        PARAMS[0].check_spectrum(&rho_d)?;
+        PARAMS[1].check_spectrum(&rho_s)?;
+        F.check(f)?;
         Ok(Phong {
             rho_d,
             rho_s,
@@ -213,43 +217,178 @@ impl Phong {
     pub fn norm(&self) -> Norm {
         self.norm
     }
+
+    fn options(&self) -> PhongOptions {
+        PhongOptions {
+            lobe: self.lobe,
+            norm: self.norm,
+        }
+    }
+}
+
+/// The options of a Phong fit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PhongOptions {
+    /// The lobe cosine.
+    pub lobe: Lobe,
+    /// The normalisation.
+    pub norm: Norm,
+}
+
+/// N(f), dN/df and f, prepared once per exponent.
+#[derive(Debug, Clone, Copy)]
+pub struct PhongPrepared {
+    f: f64,
+    n: f64,
+    dn: f64,
+}
+
+fn parse_lobe(w: &str) -> Option<Lobe> {
+    match w {
+        "mirror" => Some(Lobe::Mirror),
+        "halfway" => Some(Lobe::Halfway),
+        _ => None,
+    }
+}
+
+fn parse_norm(w: &str) -> Option<Norm> {
+    match w {
+        "energy" => Some(Norm::Energy),
+        "none" => Some(Norm::None),
+        _ => None,
+    }
+}
+
+impl FitModel for Phong {
+    type Options = PhongOptions;
+    /// ln cos α (−∞ where cos α ≤ 0).
+    type Geom = f64;
+    type Prepared = PhongPrepared;
+    const NAME: &'static str = "phong";
+    const PARAMS: &'static [ParamSpec] = PARAMS;
+
+    fn options(fixed: &Fixed) -> Result<PhongOptions> {
+        Ok(PhongOptions {
+            lobe: fixed.option(PARAMS, "lobe", parse_lobe)?,
+            norm: fixed.option(PARAMS, "norm", parse_norm)?,
+        })
+    }
+
+    /// Both lobes when `lobe` is not fixed: the fitter keeps the better.
+    fn candidates(fixed: &Fixed) -> Result<Vec<PhongOptions>> {
+        let o = <Phong as FitModel>::options(fixed)?;
+        if fixed.choice("lobe").is_some() {
+            return Ok(vec![o]);
+        }
+        Ok(vec![
+            PhongOptions {
+                lobe: Lobe::Mirror,
+                ..o
+            },
+            PhongOptions {
+                lobe: Lobe::Halfway,
+                ..o
+            },
+        ])
+    }
+
+    fn options_text(o: &PhongOptions) -> String {
+        format!("lobe={}", o.lobe.name())
+    }
+
+    #[inline(always)]
+    fn geom(o: &PhongOptions, wi: DVec3, wv: DVec3) -> f64 {
+        crate::fastmath::ln(o.lobe.cosine(wi, wv))
+    }
+
+    #[inline(always)]
+    fn prepare(o: &PhongOptions, shape: &[f64]) -> PhongPrepared {
+        let f = shape[0];
+        let (n, dn) = o.norm.factor(o.lobe, f);
+        PhongPrepared { f, n, dn }
+    }
+
+    /// N(f)·e^(f ln cos α): exactly 0 where cos α ≤ 0 (e^−∞) and where the
+    /// exponent underflows.
+    #[inline(always)]
+    fn lobe(_: &PhongOptions, ln_c: &f64, p: &PhongPrepared) -> [f64; 2] {
+        [p.n * crate::fastmath::exp(p.f * ln_c), 0.0]
+    }
+
+    /// ∂/∂ln f of N(f)·c^f = f (N' + N ln c) c^f.
+    #[inline(always)]
+    fn lobe_grad(o: &PhongOptions, ln_c: &f64, shape: &[f64], grad: &mut [[f64; 2]]) -> [f64; 2] {
+        let p = Self::prepare(o, shape);
+        let e = crate::fastmath::exp(p.f * ln_c);
+        if e == 0.0 {
+            grad[0] = [0.0, 0.0];
+            return [0.0, 0.0];
+        }
+        grad[0] = [p.f * (p.dn + p.n * ln_c) * e, 0.0];
+        [p.n * e, 0.0]
+    }
+
+    /// −ln cos α: the lobe is c^f = e^(−f·reach).
+    fn reach(_: &PhongOptions, ln_c: &f64) -> f64 {
+        -ln_c.min(0.0)
+    }
+
+    fn sharpness(_: &PhongOptions, shape: &[f64]) -> f64 {
+        shape[0]
+    }
+
+    fn assemble(
+        o: &PhongOptions,
+        rho_d: Spectrum,
+        rho_s: Spectrum,
+        shape: &[f64],
+        _mix: Option<Spectrum>,
+    ) -> Result<Self> {
+        Phong::new(rho_d, rho_s, shape[0], o.lobe, o.norm)
+    }
+
+    fn param_values(&self) -> Vec<(&'static str, ModelValue)> {
+        vec![
+            ("rho_d", ModelValue::Spectrum(self.rho_d.clone())),
+            ("rho_s", ModelValue::Spectrum(self.rho_s.clone())),
+            ("f", ModelValue::Number(self.f)),
+            ("lobe", ModelValue::Word(self.lobe.name())),
+            ("norm", ModelValue::Word(self.norm.name())),
+        ]
+    }
 }
 
 impl Brdf for Phong {
     #[inline]
     fn eval_dir(&self, lambda_nm: f64, wi: DVec3, wv: DVec3) -> f64 {
-        if wi.z <= 0.0 || wv.z <= 0.0 {
-            return 0.0;
-        }
-        let diffuse = self.rho_d.at(lambda_nm) * INV_PI;
-        let ks = self.rho_s.at(lambda_nm);
-        if ks == 0.0 {
-            return diffuse;
-        }
-        let c = self.lobe.cosine(wi, wv);
-        diffuse + ks * self.norm.factor(self.lobe, self.f).0 * pow_lobe(c, self.f)
+        let o = self.options();
+        let p = <Phong as FitModel>::prepare(&o, &[self.f]);
+        eval_pair::<Phong>(
+            &o,
+            &p,
+            self.rho_d.at(lambda_nm),
+            self.rho_s.at(lambda_nm),
+            0.0,
+            wi,
+            wv,
+        )
     }
 
     fn eval_batch(&self, lambda_nm: f64, p: DirectionPairsRef<'_>, out: &mut [f64]) {
         let n = p.len().min(out.len());
         let kd = self.rho_d.at(lambda_nm) * INV_PI;
-        let ks = self.rho_s.at(lambda_nm) * self.norm.factor(self.lobe, self.f).0;
-        let f = self.f;
-        let lobe = self.lobe;
+        let ks = self.rho_s.at(lambda_nm);
+        let o = self.options();
+        let prep = <Phong as FitModel>::prepare(&o, &[self.f]);
         let (ix, iy, iz) = (&p.wi_x[..n], &p.wi_y[..n], &p.wi_z[..n]);
         let (vx, vy, vz) = (&p.wv_x[..n], &p.wv_y[..n], &p.wv_z[..n]);
         let out = &mut out[..n];
-        if ks == 0.0 {
-            // No specular work for a material without a specular lobe.
-            for k in 0..n {
-                out[k] = if iz[k] > 0.0 && vz[k] > 0.0 { kd } else { 0.0 };
-            }
-            return;
-        }
         for k in 0..n {
             let above = iz[k] > 0.0 && vz[k] > 0.0;
-            let c = lobe_cosine(lobe, ix[k], iy[k], iz[k], vx[k], vy[k], vz[k]);
-            let v = kd + ks * crate::fastmath::pow01(c, f);
+            // the same geometry and lobe as `eval_dir`, from components
+            let c = lobe_cosine(o.lobe, ix[k], iy[k], iz[k], vx[k], vy[k], vz[k]);
+            let [a, _] = <Phong as FitModel>::lobe(&o, &crate::fastmath::ln(c), &prep);
+            let v = if ks == 0.0 { kd } else { kd + ks * a };
             out[k] = if above { v } else { 0.0 };
         }
     }

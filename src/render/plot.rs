@@ -178,7 +178,7 @@ impl Figure for ErrorTimeFigure<'_> {
         let all: Vec<(f64, f64)> = self.reports.iter().flat_map(|r| self.points(r)).collect();
         let (x0, x1) = log_range(all.iter().map(|p| p.0), 1.5, (1e-4, 1.0));
         let (y0, y1) = log_range(all.iter().map(|p| p.1), 1.5, (1e-6, 1.0));
-        let metric = self.reports.first().map_or("metric", |r| r.metric.as_str());
+        let metric = self.reports.first().map_or("metric", |r| r.metric.name());
         let mut b = ChartBuilder::on(root);
         b.margin(16);
         if text {

@@ -42,7 +42,7 @@ use crate::render::plot::{
 use crate::render::spectral::{render_material_sphere, render_spectral_sphere, SpectralRgb};
 use crate::render::sphere::{render_brdf_sphere, sphere_normal, SphereOptions};
 use crate::spectrum::Channels;
-use crate::{Error, Material, Result, SampleSet, Spectrum};
+use crate::{Error, Result, SampleSet, Spectrum};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -142,7 +142,7 @@ fn sphere_stems(ranked: &[&FitReport]) -> Vec<String> {
         let base = format!(
             "sphere_{}_{}",
             sanitize(r.model.name()),
-            sanitize(&r.solver)
+            sanitize(r.solver.name())
         );
         let mut stem = base.clone();
         let mut k = 1;
@@ -504,15 +504,19 @@ fn coefficient_colours(data: &SampleSet, ranked: &[FitReport]) -> Vec<Coefficien
         .iter()
         .enumerate()
         .map(|(k, r)| {
-            let (d, s) = match &r.material {
-                Material::Lambert(m) => (m.rho_d(), None),
-                Material::Phong(m) => (m.rho_d(), Some(m.rho_s())),
-                Material::CookTorrance(m) => (m.rho_d(), Some(m.rho_s())),
+            let coef = |name: &str| {
+                r.material
+                    .param_values()
+                    .into_iter()
+                    .find_map(|(k, v)| match v {
+                        crate::bases::ModelValue::Spectrum(s) if k == name => Some(s),
+                        _ => None,
+                    })
             };
             CoefficientColours {
                 label: format!("{}. {}", k + 1, fit_label(r)),
-                rho_d: d65(d),
-                rho_s: s.map(d65),
+                rho_d: d65(&coef("rho_d").unwrap_or_default()),
+                rho_s: coef("rho_s").as_ref().map(d65),
             }
         })
         .collect()
@@ -584,7 +588,7 @@ impl Doc<'_> {
                 [
                     (k + 1).to_string(),
                     r.model.name().to_string(),
-                    r.solver.clone(),
+                    r.solver.to_string(),
                     fmt_params(r),
                     fmt_num(r.error.metric_rmse),
                     fmt_num(r.error.rmse),
@@ -605,7 +609,7 @@ impl Doc<'_> {
             Channels::Rgb => "RGB".to_string(),
             Channels::Spectral(l) => format!("{} spectral bands", l.len()),
         };
-        let metric = self.ranked.first().map_or("?", |r| r.metric.as_str());
+        let metric = self.ranked.first().map_or("?", |r| r.metric.name());
         let mut out = Vec::new();
         if let Some(s) = self.source {
             out.push(format!("Data: `{s}`"));

@@ -292,15 +292,15 @@ pub fn spectral_rgb(brdf: &dyn Brdf, wi: DVec3, wv: DVec3) -> [f64; 3] {
 
 /// The material's coefficients, each once: ρd, ρs and the Fresnel
 /// parameters F0, η, k present.
-fn coefficients(material: &Material) -> Vec<&Spectrum> {
-    match material {
-        Material::Lambert(m) => vec![m.rho_d()],
-        Material::Phong(m) => vec![m.rho_d(), m.rho_s()],
-        Material::CookTorrance(m) => [Some(m.rho_d()), Some(m.rho_s()), m.f0(), m.eta(), m.k()]
-            .into_iter()
-            .flatten()
-            .collect(),
-    }
+fn coefficients(material: &Material) -> Vec<Spectrum> {
+    material
+        .param_values()
+        .into_iter()
+        .filter_map(|(_, v)| match v {
+            crate::bases::ModelValue::Spectrum(s) => Some(s),
+            _ => None,
+        })
+        .collect()
 }
 
 /// True when any coefficient of the material is [`Spectrum::Sampled`] (a
@@ -321,7 +321,7 @@ pub fn material_wavelengths(material: &Material) -> Vec<f64> {
     let mut out: Vec<f64> = coefficients(material)
         .into_iter()
         .filter_map(|s| match s {
-            Spectrum::Sampled { lambda_nm, .. } => Some(lambda_nm.iter().copied()),
+            Spectrum::Sampled { lambda_nm, .. } => Some(lambda_nm.into_iter()),
             _ => None,
         })
         .flatten()

@@ -1,0 +1,304 @@
+//! The shape search: a coarse grid over the searched coordinates (so a
+//! sharp lobe is not missed), then an argmin solver from the grid's best
+//! point — Brent's method in 1-D (cycled over the coordinates in n-D),
+//! Nelder–Mead, or L-BFGS with a central-difference gradient.
+
+use super::objective::{Objective, ShapeSpace};
+use super::solve::SolverKind;
+use super::trace::Trace;
+use crate::bases::FitModel;
+use crate::{Error, Result};
+use argmin::core::observers::ObserverMode;
+use argmin::core::{CostFunction, Executor, Gradient, TerminationReason, TerminationStatus};
+use argmin::solver::brent::BrentOpt;
+use argmin::solver::linesearch::MoreThuenteLineSearch;
+use argmin::solver::neldermead::NelderMead;
+use argmin::solver::quasinewton::LBFGS;
+
+/// What the search found.
+pub(crate) struct Found {
+    /// The best coordinates.
+    pub u: Vec<f64>,
+    /// Grid points and solver iterations.
+    pub iterations: u64,
+    /// Whether the solver met its tolerance.
+    pub converged: bool,
+}
+
+/// Settings of one search.
+pub(crate) struct SearchSettings {
+    pub solver: SolverKind,
+    pub scan_points: usize,
+    pub max_iters: u64,
+}
+
+/// The SSE of the search problem at coordinates `u`, with a penalty outside
+/// the ranges (so unconstrained solvers stay inside).
+fn cost<M: FitModel>(obj: &Objective<'_, M>, space: &ShapeSpace, u: &[f64]) -> f64 {
+    let pen = space.outside(u);
+    obj.search_linear(&space.shapes(u)).sse * (1.0 + pen) + pen
+}
+
+/// Grid points per axis for a `d`-dimensional search.
+fn points_per_axis(d: usize, scan_points: usize) -> usize {
+    match d {
+        1 => scan_points.max(3),
+        2 => 11,
+        _ => 7,
+    }
+}
+
+/// The grid's coordinates: every combination of the axes' points, for two
+/// lobes of one model only those whose first lobe comes first in the first
+/// shape coordinate (the lobes are interchangeable).
+fn grid(space: &ShapeSpace, scan_points: usize) -> (Vec<Vec<f64>>, Vec<f64>) {
+    let d = space.axes.len();
+    let n = points_per_axis(d, scan_points);
+    let steps: Vec<f64> = space
+        .axes
+        .iter()
+        .map(|a| (a.range.1 - a.range.0) / (n - 1) as f64)
+        .collect();
+    let total = n.pow(d as u32);
+    let mut out = Vec::with_capacity(total);
+    for idx in 0..total {
+        let mut rest = idx;
+        let u: Vec<f64> = space
+            .axes
+            .iter()
+            .zip(&steps)
+            .map(|(a, s)| {
+                let i = rest % n;
+                rest /= n;
+                a.range.0 + s * i as f64
+            })
+            .collect();
+        out.push(u);
+    }
+    let ordered = |u: &Vec<f64>| {
+        let first: Vec<usize> = (0..d).filter(|&i| space.axes[i].j == 0).collect();
+        first
+            .windows(2)
+            .all(|w| space.axes[w[0]].lobe > space.axes[w[1]].lobe || u[w[0]] <= u[w[1]])
+    };
+    out.retain(ordered);
+    (out, steps)
+}
+
+/// Runs the scan and the solver.
+pub(crate) fn search<M: FitModel>(
+    obj: &Objective<'_, M>,
+    space: &ShapeSpace,
+    settings: &SearchSettings,
+    trace: &Trace,
+) -> Result<Found> {
+    let (points, steps) = grid(space, settings.scan_points);
+    let mut best = (Vec::new(), f64::INFINITY);
+    for u in &points {
+        let e = cost(obj, space, u);
+        trace.push(e);
+        if e < best.1 {
+            best = (u.clone(), e);
+        }
+    }
+    let mut iterations = points.len() as u64;
+    let u0 = best.0.clone();
+    // a subsampled scan may misplace the minimum by a cell: a wider bracket
+    let reach = if obj.scan.is_some() { 2.0 } else { 1.0 };
+    let (u, iters, converged) = match settings.solver {
+        SolverKind::Brent | SolverKind::Linear => {
+            coordinate_brent(obj, space, &u0, &steps, reach, settings, trace)?
+        }
+        SolverKind::NelderMead => nelder_mead(obj, space, &u0, &steps, settings, trace)?,
+        SolverKind::Lbfgs => lbfgs(obj, space, &u0, settings, trace)?,
+    };
+    iterations += iters;
+    // never worse than the grid's best point
+    let u = if cost(obj, space, &u) <= best.1 {
+        u
+    } else {
+        u0
+    };
+    Ok(Found {
+        u,
+        iterations,
+        converged,
+    })
+}
+
+fn met(status: &TerminationStatus) -> bool {
+    !matches!(
+        status,
+        TerminationStatus::Terminated(TerminationReason::MaxItersReached)
+            | TerminationStatus::NotTerminated
+    )
+}
+
+/// Brent's method on each coordinate in turn (one pass for a 1-D search),
+/// cycled until a cycle gains less than 10⁻¹² of the error (at most 6).
+fn coordinate_brent<M: FitModel>(
+    obj: &Objective<'_, M>,
+    space: &ShapeSpace,
+    u0: &[f64],
+    steps: &[f64],
+    reach: f64,
+    settings: &SearchSettings,
+    trace: &Trace,
+) -> Result<(Vec<f64>, u64, bool)> {
+    struct Line<'b, 'a, M: FitModel> {
+        obj: &'b Objective<'a, M>,
+        space: &'b ShapeSpace,
+        u: Vec<f64>,
+        i: usize,
+    }
+    impl<M: FitModel> CostFunction for Line<'_, '_, M> {
+        type Param = f64;
+        type Output = f64;
+        fn cost(&self, x: &f64) -> std::result::Result<f64, argmin::core::Error> {
+            let mut u = self.u.clone();
+            u[self.i] = *x;
+            Ok(cost(self.obj, self.space, &u))
+        }
+    }
+    let mut u = u0.to_vec();
+    let mut e = cost(obj, space, &u);
+    let (mut iters, mut converged) = (0u64, true);
+    let cycles = if u.len() == 1 { 1 } else { 6 };
+    for _ in 0..cycles {
+        let before = e;
+        for i in 0..u.len() {
+            let a = space.axes[i].range;
+            let lo = (u[i] - reach * steps[i]).max(a.0);
+            let hi = (u[i] + reach * steps[i]).min(a.1);
+            if hi <= lo {
+                continue;
+            }
+            let line = Line {
+                obj,
+                space,
+                u: u.clone(),
+                i,
+            };
+            let res = Executor::new(line, BrentOpt::new(lo, hi).set_tolerance(1e-6, 1e-9))
+                .configure(|s| s.max_iters(settings.max_iters))
+                .add_observer(trace.clone(), ObserverMode::Always)
+                .run()
+                .map_err(|e| Error::Fit(e.to_string()))?;
+            let st = res.state;
+            iters += st.iter;
+            converged &= met(&st.termination_status);
+            if let Some(x) = st.best_param {
+                if st.best_cost < e {
+                    u[i] = x;
+                    e = st.best_cost;
+                }
+            }
+        }
+        if before - e <= 1e-12 * before {
+            break;
+        }
+    }
+    Ok((u, iters, converged))
+}
+
+/// Nelder–Mead from a simplex of the grid's best point and one grid step
+/// along each axis.
+fn nelder_mead<M: FitModel>(
+    obj: &Objective<'_, M>,
+    space: &ShapeSpace,
+    u0: &[f64],
+    steps: &[f64],
+    settings: &SearchSettings,
+    trace: &Trace,
+) -> Result<(Vec<f64>, u64, bool)> {
+    struct Simplex<'b, 'a, M: FitModel> {
+        obj: &'b Objective<'a, M>,
+        space: &'b ShapeSpace,
+    }
+    impl<M: FitModel> CostFunction for Simplex<'_, '_, M> {
+        type Param = Vec<f64>;
+        type Output = f64;
+        fn cost(&self, u: &Vec<f64>) -> std::result::Result<f64, argmin::core::Error> {
+            Ok(cost(self.obj, self.space, u))
+        }
+    }
+    let mut simplex = vec![u0.to_vec()];
+    for i in 0..u0.len() {
+        let mut v = u0.to_vec();
+        let a = space.axes[i].range;
+        // step inwards from a range end
+        v[i] = if u0[i] + steps[i] / 2.0 <= a.1 {
+            u0[i] + steps[i] / 2.0
+        } else {
+            u0[i] - steps[i] / 2.0
+        };
+        simplex.push(v);
+    }
+    let solver = NelderMead::new(simplex)
+        .with_sd_tolerance(1e-12)
+        .map_err(|e| Error::Fit(e.to_string()))?;
+    let res = Executor::new(Simplex { obj, space }, solver)
+        .configure(|s| s.max_iters(settings.max_iters))
+        .add_observer(trace.clone(), ObserverMode::Always)
+        .run()
+        .map_err(|e| Error::Fit(e.to_string()))?;
+    let st = res.state;
+    let u = st.best_param.clone().unwrap_or_else(|| u0.to_vec());
+    Ok((u, st.iter, met(&st.termination_status)))
+}
+
+/// L-BFGS (argmin, More–Thuente line search) with a central-difference
+/// gradient in the search coordinates.
+fn lbfgs<M: FitModel>(
+    obj: &Objective<'_, M>,
+    space: &ShapeSpace,
+    u0: &[f64],
+    settings: &SearchSettings,
+    trace: &Trace,
+) -> Result<(Vec<f64>, u64, bool)> {
+    struct Smooth<'b, 'a, M: FitModel> {
+        obj: &'b Objective<'a, M>,
+        space: &'b ShapeSpace,
+    }
+    impl<M: FitModel> CostFunction for Smooth<'_, '_, M> {
+        type Param = Vec<f64>;
+        type Output = f64;
+        fn cost(&self, u: &Vec<f64>) -> std::result::Result<f64, argmin::core::Error> {
+            Ok(cost(self.obj, self.space, u))
+        }
+    }
+    impl<M: FitModel> Gradient for Smooth<'_, '_, M> {
+        type Param = Vec<f64>;
+        type Gradient = Vec<f64>;
+        fn gradient(&self, u: &Vec<f64>) -> std::result::Result<Vec<f64>, argmin::core::Error> {
+            let h = 1e-6;
+            Ok((0..u.len())
+                .map(|i| {
+                    let (mut a, mut b) = (u.clone(), u.clone());
+                    a[i] += h;
+                    b[i] -= h;
+                    (cost(self.obj, self.space, &a) - cost(self.obj, self.space, &b)) / (2.0 * h)
+                })
+                .collect())
+        }
+    }
+    let ls = MoreThuenteLineSearch::new();
+    let solver = LBFGS::new(ls, 5)
+        .with_tolerance_grad(1e-12)
+        .and_then(|s| s.with_tolerance_cost(1e-14))
+        .map_err(|e| Error::Fit(e.to_string()))?;
+    let res = Executor::new(Smooth { obj, space }, solver)
+        .configure(|s| s.param(u0.to_vec()).max_iters(settings.max_iters))
+        .add_observer(trace.clone(), ObserverMode::Always)
+        .run();
+    match res {
+        Ok(r) => {
+            let st = r.state;
+            let u = st.best_param.clone().unwrap_or_else(|| u0.to_vec());
+            Ok((u, st.iter, met(&st.termination_status)))
+        }
+        // a line search that cannot make progress from the grid's best
+        // point: keep it, unconverged
+        Err(_) => Ok((u0.to_vec(), 0, false)),
+    }
+}
