@@ -39,8 +39,22 @@ pub fn rgb_band(lambda_nm: f64) -> usize {
 }
 
 /// A coefficient over wavelength.
+///
+/// A `Sampled` spectrum is validated when it is built with
+/// [`Spectrum::sampled`] and when it is deserialised (equally many
+/// wavelengths and values, at least one, strictly increasing positive finite
+/// wavelengths, finite values); the models check it again with the
+/// parameter's name ([`Spectrum::check_range`]).
+///
+/// ```
+/// let e = serde_json::from_str::<brdfkit::Spectrum>(
+///     r#"{"lambda_nm": [400, 500], "values": [0.5]}"#,
+/// )
+/// .unwrap_err();
+/// assert!(e.to_string().contains("2 wavelengths and 1 value"));
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(untagged)]
+#[serde(untagged, try_from = "SpectrumRepr")]
 pub enum Spectrum {
     /// The same value at every wavelength.
     Constant(f64),
@@ -54,6 +68,63 @@ pub enum Spectrum {
         /// Values at those wavelengths.
         values: Vec<f64>,
     },
+}
+
+/// The serialised forms of [`Spectrum`], before validation.
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum SpectrumRepr {
+    Constant(f64),
+    Rgb([f64; 3]),
+    Sampled {
+        lambda_nm: Vec<f64>,
+        values: Vec<f64>,
+    },
+}
+
+impl TryFrom<SpectrumRepr> for Spectrum {
+    type Error = String;
+    fn try_from(r: SpectrumRepr) -> std::result::Result<Self, String> {
+        Ok(match r {
+            SpectrumRepr::Constant(v) => Spectrum::Constant(v),
+            SpectrumRepr::Rgb(v) => Spectrum::Rgb(v),
+            SpectrumRepr::Sampled { lambda_nm, values } => {
+                sampled_problem(&lambda_nm, &values).map_or(Ok(()), Err)?;
+                Spectrum::Sampled { lambda_nm, values }
+            }
+        })
+    }
+}
+
+/// What is wrong with a sampled spectrum, if anything.
+fn sampled_problem(lambda_nm: &[f64], values: &[f64]) -> Option<String> {
+    if lambda_nm.is_empty() || lambda_nm.len() != values.len() {
+        return Some(format!(
+            "a sampled spectrum needs equally many wavelengths and values, at least one \
+             (got {} wavelength{} and {} value{})",
+            lambda_nm.len(),
+            if lambda_nm.len() == 1 { "" } else { "s" },
+            values.len(),
+            if values.len() == 1 { "" } else { "s" },
+        ));
+    }
+    if let Some(l) = lambda_nm.iter().find(|l| !(l.is_finite() && **l > 0.0)) {
+        return Some(format!(
+            "wavelength {} nm of a sampled spectrum is not a positive finite number",
+            crate::measured::format_number(*l)
+        ));
+    }
+    if let Some(w) = lambda_nm.windows(2).find(|w| w[1] <= w[0]) {
+        return Some(format!(
+            "the wavelengths of a sampled spectrum must increase strictly ({} nm follows {} nm)",
+            crate::measured::format_number(w[1]),
+            crate::measured::format_number(w[0])
+        ));
+    }
+    if let Some(v) = values.iter().find(|v| !v.is_finite()) {
+        return Some(format!("a sampled spectrum has the non-finite value {v}"));
+    }
+    None
 }
 
 impl Default for Spectrum {
@@ -75,22 +146,33 @@ impl From<[f64; 3]> for Spectrum {
 }
 
 impl Spectrum {
-    /// A sampled spectrum; errors when the lengths differ, there are no
-    /// samples, or λ is not strictly increasing and finite.
+    /// A sampled spectrum.
+    ///
+    /// # Errors
+    /// [`crate::Error::Data`] when the lengths differ, there are no samples,
+    /// a wavelength is not positive and finite, the wavelengths do not
+    /// increase strictly, or a value is not finite.
     pub fn sampled(lambda_nm: Vec<f64>, values: Vec<f64>) -> crate::Result<Self> {
-        if lambda_nm.is_empty() || lambda_nm.len() != values.len() {
-            return Err(crate::Error::Data(format!(
-                "sampled spectrum needs equally many wavelengths and values (got {} and {})",
-                lambda_nm.len(),
-                values.len()
-            )));
-        }
-        if lambda_nm.iter().any(|l| !l.is_finite()) || lambda_nm.windows(2).any(|w| w[1] <= w[0]) {
-            return Err(crate::Error::Data(
-                "sampled spectrum wavelengths must be finite and strictly increasing".into(),
-            ));
+        if let Some(p) = sampled_problem(&lambda_nm, &values) {
+            return Err(crate::Error::Data(p));
         }
         Ok(Spectrum::Sampled { lambda_nm, values })
+    }
+
+    /// Checks the structure of a sampled spectrum (as [`Spectrum::sampled`]
+    /// does); `name` is the parameter's name for the error. Constant and RGB
+    /// coefficients always pass.
+    ///
+    /// # Errors
+    /// [`crate::Error::Param`] naming `name`.
+    pub fn validate(&self, name: &str) -> crate::Result<()> {
+        match self {
+            Spectrum::Sampled { lambda_nm, values } => match sampled_problem(lambda_nm, values) {
+                Some(p) => Err(crate::Error::param(name, p)),
+                None => Ok(()),
+            },
+            _ => Ok(()),
+        }
     }
 
     /// The value at wavelength λ (nm).
@@ -126,12 +208,22 @@ impl Spectrum {
 
     /// Checks every value is finite and inside `[lo, hi]`; `name` is the
     /// parameter's name for the error.
+    ///
+    /// # Errors
+    /// [`crate::Error::Param`] naming `name` for a value out of range or a
+    /// malformed sampled spectrum ([`Spectrum::validate`]).
     pub fn check_range(&self, name: &str, lo: f64, hi: f64) -> crate::Result<()> {
+        self.validate(name)?;
         for v in self.values() {
             if !v.is_finite() || v < lo || v > hi {
                 return Err(crate::Error::param(
                     name,
-                    format!("value {v} is outside [{lo}, {hi}]"),
+                    format!(
+                        "value {} is outside [{}, {}]",
+                        crate::measured::format_number(v),
+                        crate::measured::format_number(lo),
+                        crate::measured::format_number(hi)
+                    ),
                 ));
             }
         }
@@ -140,9 +232,12 @@ impl Spectrum {
 }
 
 /// Piecewise-linear interpolation, constant beyond the ends. `l` is strictly
-/// increasing and non-empty (checked by [`Spectrum::sampled`]).
+/// increasing and non-empty (checked by [`Spectrum::sampled`] and on
+/// deserialisation); a spectrum built by hand with unequal lengths is read
+/// over the shorter of the two, never out of bounds.
 fn interpolate(l: &[f64], v: &[f64], x: f64) -> f64 {
-    let n = l.len();
+    let n = l.len().min(v.len());
+    let (l, v) = (&l[..n], &v[..n]);
     if n == 0 {
         return 0.0;
     }
@@ -253,6 +348,46 @@ mod tests {
         assert_eq!(s.at(800.0), 0.0);
         assert!(Spectrum::sampled(vec![500.0, 400.0], vec![0.0, 1.0]).is_err());
         assert!(Spectrum::sampled(vec![500.0], vec![]).is_err());
+    }
+
+    #[test]
+    fn malformed_sampled_spectra_are_errors() {
+        let bad = [
+            (
+                r#"{"lambda_nm": [400, 500, 600], "values": [0.1, 0.2]}"#,
+                "3 wavelengths and 2 values",
+            ),
+            (r#"{"lambda_nm": [], "values": []}"#, "at least one"),
+            (
+                r#"{"lambda_nm": [500, 400], "values": [0.1, 0.2]}"#,
+                "increase strictly",
+            ),
+            (
+                r#"{"lambda_nm": [-1, 400], "values": [0.1, 0.2]}"#,
+                "positive",
+            ),
+            (
+                r#"{"lambda_nm": [0, 400], "values": [0.1, 0.2]}"#,
+                "positive",
+            ),
+        ];
+        for (json, want) in bad {
+            let e = serde_json::from_str::<Spectrum>(json)
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(want), "{json}: {e}");
+        }
+        assert!(Spectrum::sampled(vec![400.0], vec![f64::NAN]).is_err());
+        assert!(Spectrum::sampled(vec![f64::INFINITY], vec![0.0]).is_err());
+        assert!(Spectrum::sampled(vec![400.0], vec![0.5]).is_ok());
+        // Built by hand, it is caught with the parameter's name, and never panics.
+        let s = Spectrum::Sampled {
+            lambda_nm: vec![400.0, 500.0, 600.0],
+            values: vec![0.1, 0.2],
+        };
+        let e = s.check_range("rho_d", 0.0, 1.0).unwrap_err().to_string();
+        assert!(e.contains("rho_d") && e.contains("3 wavelengths"), "{e}");
+        assert!(s.at(650.0).is_finite());
     }
 
     #[test]
