@@ -13,18 +13,40 @@ pub fn schlick(f0: f64, cos_theta: f64) -> f64 {
 
 /// Exact unpolarised Fresnel reflectance of a dielectric with relative index
 /// η = η_t/η_i, for the incident cosine `cos_i` ∈ [0, 1] (Born & Wolf; pbrt-v4
-/// `FrDielectric`). Total internal reflection (η < 1) gives 1.
+/// `FrDielectric`). Total internal reflection (η < 1) gives 1; η = 1 (no
+/// interface) gives 0 at every angle, grazing included.
+///
+/// # Numerics
+/// The textbook numerators ηcos θi − cos θt and cos θi − ηcos θt cancel when
+/// η ≈ 1; they are computed in the equal forms
+/// (η² − 1)((η² + 1)cos²θi − 1)/(η²(ηcos θi + cos θt)) and
+/// (1 − η²)/(cos θi + ηcos θt), with η² − 1 = (η − 1)(η + 1) exact to rounding,
+/// so F → 0 smoothly as η → 1.
+///
+/// ```
+/// assert_eq!(brdfkit::fresnel::dielectric(1.0, 0.0), 0.0);
+/// assert!((brdfkit::fresnel::dielectric(1.5, 1.0) - 0.04).abs() < 1e-15);
+/// ```
 #[inline]
 #[must_use]
 pub fn dielectric(eta: f64, cos_i: f64) -> f64 {
-    let cos_i = cos_i.clamp(0.0, 1.0);
-    let sin2_t = (1.0 - cos_i * cos_i) / (eta * eta);
-    if sin2_t >= 1.0 {
+    let c = cos_i.clamp(0.0, 1.0);
+    let e2m1 = (eta - 1.0) * (eta + 1.0);
+    if e2m1 == 0.0 {
+        return 0.0;
+    }
+    let eta2 = eta * eta;
+    // cos²θt = 1 − sin²θi/η² = (η² − 1 + cos²θi)/η²
+    let cos2_t = (e2m1 + c * c) / eta2;
+    if cos2_t <= 0.0 || !cos2_t.is_finite() {
         return 1.0;
     }
-    let cos_t = (1.0 - sin2_t).max(0.0).sqrt();
-    let r_par = (eta * cos_i - cos_t) / (eta * cos_i + cos_t);
-    let r_perp = (cos_i - eta * cos_t) / (cos_i + eta * cos_t);
+    let cos_t = cos2_t.sqrt();
+    let d_par = eta * c + cos_t;
+    let d_perp = c + eta * cos_t;
+    // r_par = (ηc − cos_t)/(ηc + cos_t), r_perp = (c − η cos_t)/(c + η cos_t)
+    let r_par = e2m1 * ((eta2 + 1.0) * c * c - 1.0) / (eta2 * d_par * d_par);
+    let r_perp = -e2m1 / (d_perp * d_perp);
     0.5 * (r_par * r_par + r_perp * r_perp)
 }
 
@@ -34,6 +56,11 @@ pub fn dielectric(eta: f64, cos_i: f64) -> f64 {
 #[inline]
 #[must_use]
 pub fn conductor(eta: f64, k: f64, cos_i: f64) -> f64 {
+    if k == 0.0 {
+        // A conductor without absorption is a dielectric; its closed form
+        // below would give 1 at grazing for η = 1.
+        return dielectric(eta, cos_i);
+    }
     let c = cos_i.clamp(0.0, 1.0);
     let c2 = c * c;
     let s2 = 1.0 - c2;
@@ -114,6 +141,50 @@ mod tests {
         }
         assert_eq!(schlick(0.04, 1.0), 0.04);
         assert_eq!(schlick(0.04, 0.0), 1.0);
+    }
+
+    /// The textbook form, for comparison away from η ≈ 1.
+    fn dielectric_textbook(eta: f64, cos_i: f64) -> f64 {
+        let sin2_t = (1.0 - cos_i * cos_i) / (eta * eta);
+        if sin2_t >= 1.0 {
+            return 1.0;
+        }
+        let cos_t = (1.0 - sin2_t).sqrt();
+        let r_par = (eta * cos_i - cos_t) / (eta * cos_i + cos_t);
+        let r_perp = (cos_i - eta * cos_t) / (cos_i + eta * cos_t);
+        0.5 * (r_par * r_par + r_perp * r_perp)
+    }
+
+    #[test]
+    fn index_one_reflects_nothing() {
+        for c in [0.0, 1e-300, 1e-9, 0.1, 0.5, 1.0] {
+            assert_eq!(dielectric(1.0, c), 0.0, "cos {c}");
+            assert_eq!(conductor(1.0, 0.0, c), 0.0, "cos {c}");
+        }
+        // Near η = 1 reflectance is tiny and smooth, not ≈ 1 at grazing
+        // (except exactly at grazing, the physical limit for η ≠ 1).
+        for eta in [1.0 + 1e-12, 1.0 - 1e-12, 1.0 + 1e-6] {
+            let f = dielectric(eta, 0.5);
+            assert!((0.0..1e-10).contains(&f), "η {eta}: {f}");
+            assert!(dielectric(eta, 0.1) < 1e-8, "η {eta}");
+        }
+    }
+
+    #[test]
+    fn equals_the_textbook_form() {
+        for eta in [1.1, 1.33, 1.5, 2.4, 0.8, 1.0 / 1.5, 5.0] {
+            for k in 0..=100 {
+                let c = f64::from(k) / 100.0;
+                if eta < 1.0 && (c * c - (1.0 - eta * eta)).abs() < 1e-6 {
+                    continue; // at the critical angle both forms are rounding
+                }
+                let (a, b) = (dielectric(eta, c), dielectric_textbook(eta, c));
+                assert!(
+                    (a - b).abs() <= 1e-12 * b.max(1e-3),
+                    "η {eta}, cos {c}: {a} vs {b}"
+                );
+            }
+        }
     }
 
     #[test]
