@@ -1,12 +1,32 @@
 //! The `brdfkit` command line: a thin layer over the library.
 //!
-//! Exit codes: 0 success, 1 runtime error (bad file, failed fit), 2 usage error.
+//! Exit codes: 0 success, 1 runtime error (bad file, failed fit), 2 usage error
+//! (a bad flag or a bad value given on the command line), 130 after SIGINT and
+//! 143 after SIGTERM (128 + the signal; temporary files are removed first).
 
 use std::process::ExitCode;
 
 mod cli;
 
+/// On SIGINT or SIGTERM: remove the temporary files and directories in
+/// progress ([`brdfkit::io::remove_temporaries`]), then exit with 128 + the
+/// signal number, so an interrupted run leaves no partial output behind.
+fn install_signal_handler() {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM]) else {
+        // Without a handler the default action (terminate) stays: no worse than before.
+        return;
+    };
+    std::thread::spawn(move || {
+        if let Some(sig) = signals.forever().next() {
+            brdfkit::io::remove_temporaries();
+            std::process::exit(128 + sig);
+        }
+    });
+}
+
 fn main() -> ExitCode {
+    install_signal_handler();
     let args = match cli::parse() {
         Ok(args) => args,
         Err(e) => {
