@@ -1,14 +1,17 @@
 //! Reading a spectrum from CSV: a header `lambda_nm,value`, then one
 //! `λ,value` row per sample, λ in nm strictly increasing.
 //!
-//! Blank lines and lines starting with `#` are skipped; cells may have
-//! surrounding spaces; a UTF-8 byte-order mark and CRLF line ends are
-//! accepted. Every error names the file and the 1-based line (and the column
+//! The dialect is that of every brdfkit CSV (one tokenizer,
+//! `measured::text`): blank lines and `#` comment lines are skipped; cells
+//! may have surrounding spaces; a UTF-8 byte-order mark and CRLF line ends
+//! are accepted. Values are ≥ 0 (a light's power and a reflectance cannot be
+//! negative). Every error names the file and the 1-based line (and the column
 //! where one cell is at fault).
 
 use std::path::Path;
 
 use crate::error::Position;
+use crate::measured::text::{cells, records};
 use crate::{Error, Result};
 
 /// The header a spectrum CSV must start with.
@@ -30,12 +33,7 @@ pub fn parse_spectrum_csv(text: &str, path: &Path) -> Result<Vec<(f64, f64)>> {
             reason,
         )
     };
-    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let mut rows = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.trim()))
-        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
+    let mut rows = records(text);
 
     let Some((hline, header)) = rows.next() else {
         return Err(Error::parse(
@@ -44,27 +42,30 @@ pub fn parse_spectrum_csv(text: &str, path: &Path) -> Result<Vec<(f64, f64)>> {
             "empty file (expected the header `lambda_nm,value`)",
         ));
     };
-    let cells: Vec<&str> = header.split(',').map(str::trim).collect();
-    if cells != SPECTRUM_CSV_HEADER {
+    let head: Vec<&str> = cells(header).collect();
+    if head != SPECTRUM_CSV_HEADER {
         return Err(at(
             hline,
             None,
-            format!("expected the header `lambda_nm,value`, found `{header}`"),
+            format!(
+                "expected the header `lambda_nm,value`, found `{}`",
+                crate::measured::text::quote(header.trim())
+            ),
         ));
     }
 
     let mut out: Vec<(f64, f64)> = Vec::new();
     for (line, row) in rows {
-        let cells: Vec<&str> = row.split(',').map(str::trim).collect();
-        if cells.len() != 2 {
+        let row: Vec<&str> = cells(row).collect();
+        if row.len() != 2 {
             return Err(at(
                 line,
                 None,
-                format!("expected 2 cells (lambda_nm,value), found {}", cells.len()),
+                format!("expected 2 cells (lambda_nm,value), found {}", row.len()),
             ));
         }
         let mut nums = [0.0; 2];
-        for (k, (cell, name)) in cells.iter().zip(SPECTRUM_CSV_HEADER).enumerate() {
+        for (k, (cell, name)) in row.iter().zip(SPECTRUM_CSV_HEADER).enumerate() {
             let v: f64 = cell
                 .parse()
                 .map_err(|_| at(line, Some(name), format!("`{cell}` is not a number")))?;
@@ -78,11 +79,22 @@ pub fn parse_spectrum_csv(text: &str, path: &Path) -> Result<Vec<(f64, f64)>> {
             nums[k] = v;
         }
         let [l, v] = nums;
+        let num = crate::measured::format_number;
         if l <= 0.0 {
             return Err(at(
                 line,
                 Some("lambda_nm"),
-                format!("wavelength {l} nm is not positive"),
+                format!("wavelength {} nm is not positive", num(l)),
+            ));
+        }
+        if v < 0.0 {
+            return Err(at(
+                line,
+                Some("value"),
+                format!(
+                    "negative value {} (a spectrum's power or reflectance is ≥ 0)",
+                    num(v)
+                ),
             ));
         }
         if let Some(&(prev, _)) = out.last() {
@@ -90,7 +102,11 @@ pub fn parse_spectrum_csv(text: &str, path: &Path) -> Result<Vec<(f64, f64)>> {
                 return Err(at(
                     line,
                     Some("lambda_nm"),
-                    format!("wavelength {l} nm is not greater than the previous row's {prev} nm"),
+                    format!(
+                        "wavelength {} nm is not greater than the previous row's {} nm",
+                        num(l),
+                        num(prev)
+                    ),
                 ));
             }
         }
@@ -149,5 +165,17 @@ mod tests {
         assert!(e("lambda_nm,value\n400,1,2\n").starts_with("t.csv, line 2: expected 2 cells"));
         assert!(e("lambda_nm,value\n400,1\n").contains("at least 2 rows"));
         assert!(e("lambda_nm,value\n-4,1\n0,1\n").contains("not positive"));
+        assert_eq!(
+            e("lambda_nm,value\n400,0.5\n500,-0.1\n"),
+            "t.csv, line 3, column value: negative value -0.1 (a spectrum's power or \
+             reflectance is ≥ 0)"
+        );
+        // The shared dialect: an indented comment is a comment here too.
+        assert_eq!(
+            parse("lambda_nm,value\n  # note\n400,1\n500,2\n")
+                .unwrap()
+                .len(),
+            2
+        );
     }
 }

@@ -14,9 +14,10 @@
 //! | `r`, `g`, `b` | an RGB table (all three) |
 //! | `weight` | optional weight ≥ 0 per row (default 1) |
 //!
-//! Columns may come in any order. Lines that are empty or only whitespace are
-//! skipped (a trailing newline is fine); `\r\n` line ends are accepted; a UTF-8
-//! byte-order mark is ignored.
+//! Columns may come in any order. The dialect is the one every brdfkit CSV
+//! reader shares: lines that are empty, only whitespace or `#` comments are
+//! skipped (before the header too; a trailing newline is fine); `\r\n` line
+//! ends are accepted; a UTF-8 byte-order mark is ignored.
 //!
 //! ## Spectral tables (`lambda_nm`)
 //! One row per (direction pair, wavelength), **grouped by direction pair**:
@@ -39,7 +40,10 @@
 //! `str::parse::<f64>` (Eisel–Lemire). With the `parallel` feature, the rows
 //! are split into chunks at line boundaries and parsed on rayon's pool.
 
-use super::text::{as_utf8, line_error, parse_cell, quote, strictly_increasing, write_f64, Kind};
+use super::text::{
+    as_utf8, cells, is_skipped, line_error, parse_cell, quote, strictly_increasing, write_f64,
+    Kind, COMMENT,
+};
 use crate::spectrum::Channels;
 use crate::{Error, Result, SampleSet};
 use std::io::Write;
@@ -91,18 +95,17 @@ impl Header {
     }
 }
 
-fn parse_header(line: &str, path: &Path) -> Result<Header> {
+fn parse_header(line: &str, hline: usize, path: &Path) -> Result<Header> {
     let mut h = Header {
         names: Vec::new(),
         roles: Vec::new(),
         kinds: Vec::new(),
     };
-    for (idx, raw) in line.split(',').enumerate() {
-        let name = raw.trim();
+    for (idx, name) in cells(line).enumerate() {
         if name.is_empty() {
             return Err(line_error(
                 path,
-                1,
+                hline,
                 Some(&(idx + 1).to_string()),
                 "empty column name in the header",
             ));
@@ -110,7 +113,7 @@ fn parse_header(line: &str, path: &Path) -> Result<Header> {
         let Some(&(_, role, deg)) = NAMES.iter().find(|(n, _, _)| *n == name) else {
             return Err(line_error(
                 path,
-                1,
+                hline,
                 Some(name),
                 format!(
                     "unknown column `{}` (expected theta_i, phi_i, theta_v, phi_v or their \
@@ -125,7 +128,7 @@ fn parse_header(line: &str, path: &Path) -> Result<Header> {
             } else {
                 format!("`{}` and `{name}` name the same angle", h.names[prev])
             };
-            return Err(line_error(path, 1, Some(name), reason));
+            return Err(line_error(path, hline, Some(name), reason));
         }
         let kind = match role {
             Role::ThetaI | Role::ThetaV => Kind::Theta { deg },
@@ -147,7 +150,7 @@ fn parse_header(line: &str, path: &Path) -> Result<Header> {
         if h.col(role).is_none() {
             return Err(line_error(
                 path,
-                1,
+                hline,
                 Some(name),
                 format!("missing column `{name}` (or `{name}_deg`)"),
             ));
@@ -167,7 +170,7 @@ fn parse_header(line: &str, path: &Path) -> Result<Header> {
         if rgb == [false; 3] {
             return Err(line_error(
                 path,
-                1,
+                hline,
                 Some("value"),
                 "missing column `value` (or `r, g, b`)",
             ));
@@ -185,7 +188,7 @@ fn parse_header(line: &str, path: &Path) -> Result<Header> {
         if h.col(Role::Lambda).is_some() {
             return Err(line_error(
                 path,
-                1,
+                hline,
                 Some("lambda_nm"),
                 "`lambda_nm` goes with a `value` column, not with r, g, b",
             ));
@@ -224,6 +227,22 @@ fn parse_rows(body: &str, h: &Header, with_lines: bool) -> std::result::Result<C
     let mut rel_line = 0;
     let mut pos = 0;
     while pos < len {
+        // A comment line (first non-blank byte `#`) is skipped like a blank one.
+        let first = b[pos..]
+            .iter()
+            .position(|&c| c != b' ' && c != b'\t')
+            .map(|o| pos + o);
+        if let Some(f) = first.filter(|&f| b[f] == COMMENT) {
+            let end = b[f..]
+                .iter()
+                .position(|&c| c == b'\n')
+                .map_or(len, |o| f + o);
+            if end < len {
+                rel_line += 1;
+            }
+            pos = end + 1;
+            continue;
+        }
         let mut k = 0;
         let mut start = pos;
         let line_end = loop {
@@ -378,27 +397,37 @@ fn split_at_lines(s: &str, target: usize) -> Vec<&str> {
 /// [`Error::Parse`] with line and column, as listed in the module docs.
 pub fn parse(bytes: &[u8], path: &Path) -> Result<SampleSet> {
     let text = as_utf8(bytes, path)?;
-    // The header is the first line (blank lines before it are not allowed:
-    // line numbers then match the file).
-    let (header_line, body) = match text.find('\n') {
-        Some(p) => (&text[..p], &text[p + 1..]),
-        None => (text, ""),
-    };
-    let header_line = header_line.strip_suffix('\r').unwrap_or(header_line);
-    if header_line.trim().is_empty() {
-        let reason = if text.trim().is_empty() {
-            "empty file: expected a header row (theta_i,phi_i,theta_v,phi_v,…)"
-        } else {
-            "the first line is empty: expected a header row (theta_i,phi_i,theta_v,phi_v,…)"
+    // The header is the first line that is not blank or a comment; line
+    // numbers count every line of the file.
+    let mut hline = 1;
+    let mut rest = text;
+    let (header_line, body) = loop {
+        let (line, after) = match rest.find('\n') {
+            Some(p) => (&rest[..p], &rest[p + 1..]),
+            None => (rest, ""),
         };
-        return Err(line_error(path, 1, None, reason));
-    }
-    let h = parse_header(header_line, path)?;
+        let line = line.strip_suffix('\r').unwrap_or(line);
+        if !is_skipped(line) {
+            break (line, after);
+        }
+        if after.is_empty() {
+            return Err(line_error(
+                path,
+                1,
+                None,
+                "empty file (only blank or comment lines): expected a header row \
+                 (theta_i,phi_i,theta_v,phi_v,…)",
+            ));
+        }
+        hline += 1;
+        rest = after;
+    };
+    let h = parse_header(header_line, hline, path)?;
     let lambda = h.col(Role::Lambda);
-    let mut chunk = parse_body(body, 2, &h, lambda.is_some(), path)?;
+    let mut chunk = parse_body(body, hline + 1, &h, lambda.is_some(), path)?;
     let rows = chunk.cols[0].len();
     if rows == 0 {
-        let end = 2 + chunk.newlines;
+        let end = hline + 1 + chunk.newlines;
         return Err(line_error(path, end, None, "no data rows after the header"));
     }
     let mut take = |role: Role| h.col(role).map(|c| std::mem::take(&mut chunk.cols[c]));
@@ -414,7 +443,7 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<SampleSet> {
     let weight = take(Role::Weight);
     if let Some(value) = take(Role::Value) {
         if let Some(lam) = take(Role::Lambda) {
-            let lines: Vec<usize> = chunk.lines.iter().map(|l| l + 2).collect();
+            let lines: Vec<usize> = chunk.lines.iter().map(|l| l + hline + 1).collect();
             return group_spectral(ti, pi, tv, pv, value, lam, weight, &lines, path);
         }
         return SampleSet::new(ti, pi, tv, pv, Channels::Mono, vec![value], weight);
@@ -636,6 +665,24 @@ mod tests {
         assert_eq!(s.theta_v()[0], std::f64::consts::FRAC_PI_2);
         assert!((s.phi_v()[0] - std::f64::consts::PI).abs() < 1e-15);
         assert_eq!(s.theta_i()[0], 0.25);
+    }
+
+    #[test]
+    fn shared_dialect_comments_and_bom() {
+        let t = "\u{feff}# made by hand\n\ntheta_i,phi_i,theta_v,phi_v,value\r\n\
+                 # a comment row\n0.1,0,0.2,3,0.5\n  # indented\n\n0.2,0,0.2,3,0.25\n";
+        let s = parse(t.as_bytes(), p()).unwrap();
+        assert_eq!(s.values(0), &[0.5, 0.25]);
+        // Line numbers count the skipped lines.
+        let bad = t.replace("0.25", "x");
+        let e = parse(bad.as_bytes(), p()).unwrap_err().to_string();
+        assert!(e.contains("line 8, column value"), "{e}");
+        let e = parse(b"# only a comment\n", p()).unwrap_err().to_string();
+        assert!(e.contains("empty file"), "{e}");
+        let e = parse(b"# c\ntheta_i,phi_i,theta_v,bogus\n", p())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("line 2, column bogus"), "{e}");
     }
 
     #[test]

@@ -1,10 +1,13 @@
 //! Query tables for `brdfkit eval`: direction pairs without values.
 //!
-//! A CSV with a header naming `theta_i, phi_i, theta_v, phi_v` (radians) or
-//! the same names with `_deg` (degrees), and optionally `lambda_nm`; other
+//! A CSV (the dialect of every brdfkit CSV: BOM, blank and `#` comment lines
+//! skipped) with a header naming `theta_i, phi_i, theta_v, phi_v` (radians)
+//! or the same names with `_deg` (degrees), and optionally `lambda_nm`; other
 //! columns are carried through untouched. Unlike a measured table, θ may be
-//! anywhere in [0, π]: directions on or below the horizon evaluate to 0.
+//! anywhere in [0, π] (or [0°, 180°]): directions on or below the horizon
+//! evaluate to 0. φ lies in [−2π, 2π] (or [−360°, 360°]).
 
+use super::text::{as_utf8, cells, line_error, parse_cell, quote, records, Kind};
 use crate::error::Position;
 use crate::{Error, Result};
 use std::path::Path;
@@ -28,51 +31,78 @@ pub struct Queries {
     pub lambda_nm: Option<Vec<f64>>,
 }
 
-/// Reads a query CSV from `path`.
+impl Queries {
+    /// Removes the columns named in `names` from the echoed header and lines
+    /// (e.g. the `value` or `r, g, b` of an earlier evaluation, which `eval`
+    /// replaces); returns the names that were removed, in header order.
+    pub fn drop_columns(&mut self, names: &[&str]) -> Vec<String> {
+        let head: Vec<&str> = cells(&self.header).collect();
+        let drop: Vec<bool> = head.iter().map(|h| names.contains(h)).collect();
+        if !drop.contains(&true) {
+            return Vec::new();
+        }
+        let removed = head
+            .iter()
+            .zip(&drop)
+            .filter(|(_, &d)| d)
+            .map(|(h, _)| (*h).to_string())
+            .collect();
+        let keep = |line: &str| {
+            line.split(',')
+                .zip(&drop)
+                .filter(|(_, &d)| !d)
+                .map(|(c, _)| c)
+                .collect::<Vec<_>>()
+                .join(",")
+        };
+        self.header = keep(&self.header);
+        for l in &mut self.lines {
+            *l = keep(l);
+        }
+        removed
+    }
+}
+
+/// Reads a query CSV from `path`; `-` reads standard input.
+///
+/// # Errors
+/// [`Error::Io`] when it cannot be read, else as [`parse`].
 pub fn read(path: &Path) -> Result<Queries> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-    parse(&bytes, path)
+    let bytes = super::read_input(path)?;
+    parse(&bytes, &super::display_path(path))
 }
 
 /// Parses a query CSV; `path` names the source in errors.
+///
+/// # Errors
+/// [`Error::Parse`] naming the line and column: no header, a missing or
+/// duplicate column, a row with the wrong number of fields, a cell that is not
+/// a finite number, an angle outside its range, λ ≤ 0, invalid UTF-8.
 pub fn parse(bytes: &[u8], path: &Path) -> Result<Queries> {
-    let text = std::str::from_utf8(bytes).map_err(|e| {
-        Error::parse(
-            path,
-            Position::Byte(e.valid_up_to() as u64),
-            "the file is not UTF-8 text",
-        )
-    })?;
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty());
-    let (_, header) = lines
+    let text = as_utf8(bytes, path)?;
+    let mut lines = records(text);
+    let (hline, header) = lines
         .next()
         .ok_or_else(|| Error::parse(path, Position::None, "empty file: expected a header row"))?;
-    let names: Vec<String> = header.split(',').map(|s| s.trim().to_string()).collect();
-    let find = |name: &str| -> Result<(usize, f64)> {
+    let names: Vec<String> = cells(header).map(str::to_string).collect();
+    let find = |name: &str| -> Result<(usize, bool)> {
         let deg = format!("{name}_deg");
         match (
             names.iter().position(|n| n == name),
             names.iter().position(|n| *n == deg),
         ) {
-            (Some(_), Some(_)) => Err(Error::parse(
+            (Some(_), Some(_)) => Err(line_error(
                 path,
-                Position::Line {
-                    line: 1,
-                    column: Some(name.into()),
-                },
+                hline,
+                Some(name),
                 format!("both `{name}` and `{deg}` given"),
             )),
-            (Some(i), None) => Ok((i, 1.0)),
-            (None, Some(i)) => Ok((i, std::f64::consts::PI / 180.0)),
-            (None, None) => Err(Error::parse(
+            (Some(i), None) => Ok((i, false)),
+            (None, Some(i)) => Ok((i, true)),
+            (None, None) => Err(line_error(
                 path,
-                Position::Line {
-                    line: 1,
-                    column: Some(name.into()),
-                },
+                hline,
+                Some(name),
                 format!("missing column `{name}` (or `{deg}`)"),
             )),
         }
@@ -83,16 +113,20 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<Queries> {
         find("theta_v")?,
         find("phi_v")?,
     ];
+    let kinds = [
+        Kind::QueryTheta { deg: cols[0].1 },
+        Kind::Phi { deg: cols[1].1 },
+        Kind::QueryTheta { deg: cols[2].1 },
+        Kind::Phi { deg: cols[3].1 },
+    ];
     let lam = names.iter().position(|n| n == "lambda_nm");
     for (i, n) in names.iter().enumerate() {
         if names[..i].contains(n) {
-            return Err(Error::parse(
+            return Err(line_error(
                 path,
-                Position::Line {
-                    line: 1,
-                    column: Some(n.clone()),
-                },
-                "duplicate column",
+                hline,
+                Some(n),
+                format!("duplicate column `{}`", quote(n)),
             ));
         }
     }
@@ -106,53 +140,28 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<Queries> {
         lambda_nm: lam.map(|_| Vec::new()),
     };
     for (ln, line) in lines {
-        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
-        let at = |col: usize| Position::Line {
-            line: ln + 1,
-            column: Some(names[col].clone()),
-        };
-        if cells.len() != names.len() {
-            return Err(Error::parse(
+        let row: Vec<&str> = cells(line).collect();
+        if row.len() != names.len() {
+            return Err(line_error(
                 path,
-                Position::Line {
-                    line: ln + 1,
-                    column: None,
-                },
-                format!("{} fields, the header has {}", cells.len(), names.len()),
+                ln,
+                None,
+                format!("{} fields, the header has {}", row.len(), names.len()),
             ));
         }
-        let num = |col: usize| -> Result<f64> {
-            let v: f64 = cells[col].parse().map_err(|_| {
-                Error::parse(path, at(col), format!("`{}` is not a number", cells[col]))
-            })?;
-            if !v.is_finite() {
-                return Err(Error::parse(path, at(col), "not a finite number"));
-            }
-            Ok(v)
+        let num = |col: usize, kind: Kind| -> Result<f64> {
+            parse_cell(row[col], kind).map_err(|r| line_error(path, ln, Some(&names[col]), r))
         };
         let mut v = [0.0; 4];
-        for (j, (col, scale)) in cols.iter().enumerate() {
-            v[j] = num(*col)? * scale;
-        }
-        for (j, t) in [(0, v[0]), (2, v[2])] {
-            if !(0.0..=std::f64::consts::PI + 1e-12).contains(&t) {
-                return Err(Error::parse(
-                    path,
-                    at(cols[j].0),
-                    format!("θ = {t} rad is outside [0, π]"),
-                ));
-            }
+        for (j, ((col, _), kind)) in cols.iter().zip(kinds).enumerate() {
+            v[j] = num(*col, kind)?;
         }
         q.theta_i.push(v[0]);
         q.phi_i.push(v[1]);
         q.theta_v.push(v[2]);
         q.phi_v.push(v[3]);
         if let (Some(l), Some(c)) = (q.lambda_nm.as_mut(), lam) {
-            let x = num(c)?;
-            if x <= 0.0 {
-                return Err(Error::parse(path, at(c), "a wavelength must be > 0 nm"));
-            }
-            l.push(x);
+            l.push(num(c, Kind::Lambda)?);
         }
         q.lines.push(line.trim_end().to_string());
     }
@@ -173,6 +182,48 @@ mod tests {
         assert_eq!(q.theta_i, vec![0.1]);
         assert!((q.theta_v[0] - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
         assert_eq!(q.lines, vec!["0.1,0,90,3.14,a"]);
+    }
+
+    #[test]
+    fn dialect_and_ranges() {
+        let q = parse(
+            b"\xEF\xBB\xBF# queries\ntheta_i,phi_i,theta_v,phi_v\n# row\n0.1,0,0.2,3\n",
+            Path::new("q.csv"),
+        )
+        .unwrap();
+        assert_eq!(q.theta_i, vec![0.1]);
+        assert_eq!(q.header, "theta_i,phi_i,theta_v,phi_v");
+        let e = parse(
+            b"theta_i,phi_i,theta_v,phi_v\n0.1,1e300,0.2,3\n",
+            Path::new("q.csv"),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("line 2, column phi_i") && e.contains("1e300"),
+            "{e}"
+        );
+        assert!(e.len() < 120, "{e}");
+        // A degree column is reported in degrees.
+        let e = parse(
+            b"theta_i_deg,phi_i,theta_v,phi_v\n200,0,0.2,3\n",
+            Path::new("q.csv"),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("200°") && e.contains("theta_i_deg"), "{e}");
+    }
+
+    #[test]
+    fn drops_result_columns() {
+        let mut q = parse(
+            b"theta_i,value,phi_i,theta_v,phi_v,id\n0.1,9,0,0.2,3,a\n",
+            Path::new("q.csv"),
+        )
+        .unwrap();
+        assert_eq!(q.drop_columns(&["value", "r", "g", "b"]), vec!["value"]);
+        assert_eq!(q.header, "theta_i,phi_i,theta_v,phi_v,id");
+        assert_eq!(q.lines, vec!["0.1,0,0.2,3,a"]);
     }
 
     #[test]

@@ -1,11 +1,52 @@
-//! Helpers shared by the text readers ([`csv`](super::csv), [`astm`](super::astm)):
-//! UTF-8 checking with a line number, number cells with range checks, and
-//! lossless number formatting for the writers.
+//! Helpers shared by the text readers ([`csv`](super::csv), [`astm`](super::astm),
+//! [`queries`](super::queries), [`crate::colour::spd_csv`]): the one CSV
+//! dialect, UTF-8 checking with a line number, number cells with range checks,
+//! and lossless number formatting for the writers.
+//!
+//! # The CSV dialect (every CSV brdfkit reads)
+//! - UTF-8; a leading byte-order mark is ignored;
+//! - lines end with `\n` or `\r\n`;
+//! - a line that is empty, only whitespace, or whose first non-blank
+//!   character is `#` (a comment) is skipped, before the header as after it;
+//!   line numbers in messages count every line of the file;
+//! - cells are separated by `,` (no quoting) and trimmed of ASCII whitespace.
 
 use crate::error::Position;
 use crate::{Error, Result};
-use std::f64::consts::FRAC_PI_2;
+use std::f64::consts::{FRAC_PI_2, PI, TAU};
 use std::path::Path;
+
+/// The character that starts a comment line.
+pub(crate) const COMMENT: u8 = b'#';
+
+/// `text` without a leading UTF-8 byte-order mark.
+#[must_use]
+pub(crate) fn strip_bom(text: &str) -> &str {
+    text.strip_prefix('\u{feff}').unwrap_or(text)
+}
+
+/// True for a line the dialect skips: blank, or a `#` comment.
+#[inline]
+#[must_use]
+pub(crate) fn is_skipped(line: &str) -> bool {
+    let t = line.trim_ascii_start();
+    t.is_empty() || t.as_bytes()[0] == COMMENT
+}
+
+/// The records of `text` (BOM stripped): `(1-based line number, line)` for
+/// every line that is not skipped, without its line end.
+pub(crate) fn records(text: &str) -> impl Iterator<Item = (usize, &str)> {
+    strip_bom(text)
+        .split('\n')
+        .enumerate()
+        .map(|(i, l)| (i + 1, l.strip_suffix('\r').unwrap_or(l)))
+        .filter(|(_, l)| !is_skipped(l))
+}
+
+/// The cells of a record, trimmed of ASCII whitespace.
+pub(crate) fn cells(line: &str) -> impl Iterator<Item = &str> {
+    line.split(',').map(str::trim_ascii)
+}
 
 /// What a numeric cell holds, and so which range it must lie in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -15,8 +56,15 @@ pub(crate) enum Kind {
         /// The cell is in degrees (a `*_deg` column).
         deg: bool,
     },
-    /// An azimuth φ: any finite value, radians or degrees.
+    /// An azimuth φ: [−2π, 2π] in radians ([−360, 360] when `deg`), so
+    /// both [0, 2π) and (−π, π] conventions are accepted.
     Phi {
+        /// The cell is in degrees (a `*_deg` column).
+        deg: bool,
+    },
+    /// A polar angle of a query: [0, π] in radians, or [0, 180] when `deg`
+    /// (directions below the horizon evaluate to 0).
+    QueryTheta {
         /// The cell is in degrees (a `*_deg` column).
         deg: bool,
     },
@@ -31,6 +79,7 @@ pub(crate) enum Kind {
 /// The text of `bytes` (a leading UTF-8 byte-order mark removed), or a parse
 /// error naming the line and byte column of the first invalid UTF-8 sequence.
 pub(crate) fn as_utf8<'a>(bytes: &'a [u8], path: &Path) -> Result<&'a str> {
+    // Stripped here as bytes (so error offsets stay right) and by `records`.
     let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
     std::str::from_utf8(bytes).map_err(|e| {
         let at = e.valid_up_to();
@@ -95,11 +144,13 @@ pub(crate) fn parse_cell(field: &str, kind: Kind) -> std::result::Result<f64, St
     if !v.is_finite() {
         return Err(format!("`{}` is not a finite number", quote(t)));
     }
+    // Messages quote the cell as written (never 300 digits of a huge number).
+    let q = quote(t);
     match kind {
         Kind::Theta { deg: false } => {
             if !(0.0..=FRAC_PI_2).contains(&v) {
                 return Err(format!(
-                    "polar angle {v} rad is outside [0, π/2] (measured tables hold only \
+                    "polar angle {q} rad is outside [0, π/2] (measured tables hold only \
                      directions above the surface)"
                 ));
             }
@@ -107,27 +158,49 @@ pub(crate) fn parse_cell(field: &str, kind: Kind) -> std::result::Result<f64, St
         }
         Kind::Theta { deg: true } => {
             if !(0.0..=90.0).contains(&v) {
-                return Err(format!("polar angle {v}° is outside [0°, 90°]"));
+                return Err(format!("polar angle {q}° is outside [0°, 90°]"));
             }
             Ok(v.to_radians().min(FRAC_PI_2))
         }
-        Kind::Phi { deg: false } => Ok(v),
-        Kind::Phi { deg: true } => Ok(v.to_radians()),
+        Kind::QueryTheta { deg: false } => {
+            if !(0.0..=PI).contains(&v) {
+                return Err(format!("polar angle {q} rad is outside [0, π]"));
+            }
+            Ok(v)
+        }
+        Kind::QueryTheta { deg: true } => {
+            if !(0.0..=180.0).contains(&v) {
+                return Err(format!("polar angle {q}° is outside [0°, 180°]"));
+            }
+            Ok(v.to_radians().min(PI))
+        }
+        Kind::Phi { deg: false } => {
+            if v.abs() > TAU {
+                return Err(format!("azimuth {q} rad is outside [−2π, 2π]"));
+            }
+            Ok(v)
+        }
+        Kind::Phi { deg: true } => {
+            if v.abs() > 360.0 {
+                return Err(format!("azimuth {q}° is outside [−360°, 360°]"));
+            }
+            Ok(v.to_radians())
+        }
         Kind::Value => {
             if v < 0.0 {
-                return Err(format!("negative BRDF value {v} (values must be ≥ 0)"));
+                return Err(format!("negative BRDF value {q} (values must be ≥ 0)"));
             }
             Ok(v)
         }
         Kind::Lambda => {
             if v <= 0.0 {
-                return Err(format!("wavelength {v} nm is not positive"));
+                return Err(format!("wavelength {q} nm is not positive"));
             }
             Ok(v)
         }
         Kind::Weight => {
             if v < 0.0 {
-                return Err(format!("negative weight {v} (weights must be ≥ 0)"));
+                return Err(format!("negative weight {q} (weights must be ≥ 0)"));
             }
             Ok(v)
         }
@@ -176,6 +249,32 @@ mod tests {
             .contains("not a number"));
         assert!(parse_cell("", Kind::Value).unwrap_err().contains("empty"));
         assert!(parse_cell("0", Kind::Lambda).is_err());
+    }
+
+    #[test]
+    fn angle_ranges_and_short_messages() {
+        let e = parse_cell("1e300", Kind::Phi { deg: false }).unwrap_err();
+        assert!(e.contains("1e300") && e.len() < 80, "{e}");
+        assert!(parse_cell("-6.283", Kind::Phi { deg: false }).is_ok());
+        assert!(parse_cell("7", Kind::Phi { deg: false }).is_err());
+        assert!(parse_cell("-180", Kind::Phi { deg: true }).is_ok());
+        assert!(parse_cell("361", Kind::Phi { deg: true }).is_err());
+        let e = parse_cell("1e300", Kind::Theta { deg: false }).unwrap_err();
+        assert!(e.len() < 120, "{e}");
+        let e = parse_cell("200", Kind::QueryTheta { deg: true }).unwrap_err();
+        assert!(e.contains("200°") && e.contains("180°"), "{e}");
+        assert!(parse_cell("3.1", Kind::QueryTheta { deg: false }).is_ok());
+    }
+
+    #[test]
+    fn dialect() {
+        let t = "\u{feff}# comment\n\n  # indented comment\r\na, b ,c\r\n \t\n1,2,3";
+        let r: Vec<_> = records(t).collect();
+        assert_eq!(r, vec![(4, "a, b ,c"), (6, "1,2,3")]);
+        assert_eq!(super::cells(r[0].1).collect::<Vec<_>>(), ["a", "b", "c"]);
+        assert!(is_skipped("   "));
+        assert!(is_skipped(" #x"));
+        assert!(!is_skipped("x#"));
     }
 
     #[test]
