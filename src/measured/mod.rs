@@ -8,7 +8,9 @@
 //! | OpenEXR, MERL layout (feature `exr`) | `exr` | [`merl::MerlTable`] |
 //!
 //! [`load_samples`] and [`load_brdf`] pick the format by content and
-//! extension ([`detect_format`]).
+//! extension ([`detect_format`]). They read their input once, into memory,
+//! so pipes and `/dev/stdin` work, and `-` names standard input;
+//! [`load_samples_from_bytes`] and [`load_brdf_from_bytes`] take the bytes.
 
 pub mod astm;
 pub mod csv;
@@ -18,7 +20,7 @@ pub mod merl;
 pub mod nearest;
 pub mod queries;
 pub mod samples;
-mod text;
+pub(crate) mod text;
 
 use crate::brdf::Brdf;
 use crate::error::Position;
@@ -65,8 +67,10 @@ pub struct LoadOptions {
 
 /// The format of a file from its first bytes `head` and its name, in this
 /// order:
-/// 1. content magic: the EXR magic 0x762f3101 → EXR; the MERL dims
-///    (90, 90, 180) as three little-endian `i32` → MERL;
+/// 1. content: the EXR magic 0x762f3101 → EXR; the MERL dims
+///    (90, 90, 180) as three little-endian `i32` → MERL; an ASTM E1392
+///    header (a `NUM_POINTS n` and a `VARS …` line among the first lines,
+///    before any data) → ASTM, whatever the extension;
 /// 2. the extension (case-insensitive): `.binary` → MERL, `.astm` → ASTM,
 ///    `.csv` → CSV, `.exr` → EXR (so a broken `.binary` file gets the MERL
 ///    reader's error);
@@ -87,6 +91,9 @@ pub fn detect_format(path: &Path, head: &[u8]) -> Option<Format> {
         .collect();
     if head.starts_with(&merl_dims) {
         return Some(Format::Merl);
+    }
+    if looks_like_astm(head) {
+        return Some(Format::Astm);
     }
     let ext = path
         .extension()
@@ -120,6 +127,57 @@ pub fn detect_format(path: &Path, head: &[u8]) -> Option<Format> {
     None
 }
 
+/// True when the first lines of `head` are an ASTM E1392 header: `KEY value`
+/// lines including `NUM_POINTS` and `VARS`, before the first line that does
+/// not start with a letter.
+fn looks_like_astm(head: &[u8]) -> bool {
+    let head = &head[..head.len().min(1 << 16)];
+    let text = String::from_utf8_lossy(head);
+    let (mut num_points, mut vars) = (false, false);
+    for line in text::records(&text).map(|(_, l)| l.trim()).take(200) {
+        if !line.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_') {
+            break;
+        }
+        let key = line.split_ascii_whitespace().next().unwrap_or("");
+        num_points |= key.eq_ignore_ascii_case("NUM_POINTS");
+        vars |= key.eq_ignore_ascii_case("VARS");
+        if num_points && vars {
+            return true;
+        }
+    }
+    false
+}
+
+/// The name that stands for standard input in paths: `-`.
+pub const STDIN_PATH: &str = "-";
+
+/// How errors name an input: `<stdin>` for `-`, else the path itself.
+#[must_use]
+pub fn display_path(path: &Path) -> std::path::PathBuf {
+    if path.as_os_str() == STDIN_PATH {
+        std::path::PathBuf::from("<stdin>")
+    } else {
+        path.to_path_buf()
+    }
+}
+
+/// The whole content of the input `path`, read once (`-` is standard
+/// input; pipes, FIFOs and `/dev/stdin` work, as they are never reopened).
+///
+/// # Errors
+/// [`Error::Io`] naming the input.
+pub fn read_input(path: &Path) -> Result<Vec<u8>> {
+    if path.as_os_str() == STDIN_PATH {
+        let mut bytes = Vec::new();
+        std::io::stdin()
+            .lock()
+            .read_to_end(&mut bytes)
+            .map_err(|e| Error::io(display_path(path), e))?;
+        return Ok(bytes);
+    }
+    std::fs::read(path).map_err(|e| Error::io(path, e))
+}
+
 /// The first up-to-4096 bytes of `path`, for [`detect_format`].
 fn head_of(path: &Path) -> Result<Vec<u8>> {
     let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
@@ -137,7 +195,15 @@ fn head_of(path: &Path) -> Result<Vec<u8>> {
 /// the format is not recognised.
 pub fn format_of(path: &Path) -> Result<Format> {
     let head = head_of(path)?;
-    detect_format(path, &head).ok_or_else(|| {
+    format_of_bytes(&head, path)
+}
+
+/// The format of an input from its bytes (or their start) and its name.
+///
+/// # Errors
+/// [`Error::Parse`] (byte offset 0) when the format is not recognised.
+pub fn format_of_bytes(bytes: &[u8], path: &Path) -> Result<Format> {
+    detect_format(path, bytes).ok_or_else(|| {
         Error::parse(
             path,
             Position::Byte(0),
@@ -157,16 +223,49 @@ pub fn format_of(path: &Path) -> Result<Format> {
 /// position; an unrecognised format is a parse error at byte offset 0. An EXR
 /// without the `exr` feature is an [`Error::Data`].
 pub fn load_samples(path: &Path, opts: &LoadOptions) -> Result<SampleSet> {
+    let bytes = read_input(path)?;
+    load_samples_from_bytes(&bytes, path, opts)
+}
+
+/// [`load_samples`] on the bytes of an input already in memory (a pipe's
+/// content, an embedded fixture); `path` names it in errors and its extension
+/// helps [`detect_format`]. `-` is shown as `<stdin>`.
+///
+/// ```
+/// let csv = b"theta_i,phi_i,theta_v,phi_v,value\n0.1,0,0.2,3,0.5\n";
+/// let opts = brdfkit::measured::LoadOptions::default();
+/// let s = brdfkit::measured::load_samples_from_bytes(csv, "-".as_ref(), &opts).unwrap();
+/// assert_eq!(s.len(), 1);
+/// ```
+///
+/// # Errors
+/// As [`load_samples`]; an EXR that is not a file on disk (a pipe) is an
+/// [`Error::Data`] (the EXR reader needs a seekable file).
+pub fn load_samples_from_bytes(bytes: &[u8], path: &Path, opts: &LoadOptions) -> Result<SampleSet> {
     let cut = |s: SampleSet| match opts.max_theta {
         Some(t) => s.with_max_theta(t),
         None => s,
     };
-    match format_of(path)? {
-        Format::Merl => merl::MerlTable::read(path)?.to_samples(opts.max_theta),
-        Format::Astm => Ok(cut(astm::read(path)?.samples)),
-        Format::Csv => Ok(cut(csv::read(path)?)),
-        Format::Exr => load_exr_table(path)?.to_samples(opts.max_theta),
+    let name = display_path(path);
+    match format_of_bytes(bytes, &name)? {
+        Format::Merl => merl::MerlTable::from_bytes(bytes, &name)?.to_samples(opts.max_theta),
+        Format::Astm => Ok(cut(astm::parse(bytes, &name)?.samples)),
+        Format::Csv => Ok(cut(csv::parse(bytes, &name)?)),
+        Format::Exr => exr_from_disk(path)?.to_samples(opts.max_theta),
     }
+}
+
+/// An EXR table read again from `path`, which must be a regular file.
+fn exr_from_disk(path: &Path) -> Result<merl::MerlTable> {
+    let regular =
+        path.as_os_str() != STDIN_PATH && std::fs::metadata(path).is_ok_and(|m| m.is_file());
+    if !regular {
+        return Err(Error::Data(format!(
+            "{}: an OpenEXR table must be read from a regular file, not a pipe",
+            display_path(path).display()
+        )));
+    }
+    load_exr_table(path)
 }
 
 #[cfg(feature = "exr")]
@@ -190,14 +289,25 @@ fn load_exr_table(path: &Path) -> Result<merl::MerlTable> {
 /// # Errors
 /// As [`load_samples`].
 pub fn load_brdf(path: &Path) -> Result<Box<dyn Brdf>> {
-    let table = match format_of(path)? {
-        Format::Merl => merl::MerlTable::read(path)?,
-        Format::Exr => load_exr_table(path)?,
+    let bytes = read_input(path)?;
+    load_brdf_from_bytes(&bytes, path)
+}
+
+/// [`load_brdf`] on the bytes of an input already in memory (as
+/// [`load_samples_from_bytes`]).
+///
+/// # Errors
+/// As [`load_samples_from_bytes`].
+pub fn load_brdf_from_bytes(bytes: &[u8], path: &Path) -> Result<Box<dyn Brdf>> {
+    let name = display_path(path);
+    let table = match format_of_bytes(bytes, &name)? {
+        Format::Merl => merl::MerlTable::from_bytes(bytes, &name)?,
+        Format::Exr => exr_from_disk(path)?,
         Format::Astm | Format::Csv => {
-            let s = load_samples(path, &LoadOptions::default())?;
+            let s = load_samples_from_bytes(bytes, path, &LoadOptions::default())?;
             // Both readers reject tables without rows.
             let b = nearest::NearestSampleBrdf::new(s)
-                .ok_or_else(|| Error::Data(format!("{}: no samples", path.display())))?;
+                .ok_or_else(|| Error::Data(format!("{}: no samples", name.display())))?;
             return Ok(Box::new(b));
         }
     };
@@ -219,4 +329,25 @@ pub fn format_number(v: f64) -> String {
     let mut s = String::new();
     text::write_f64(&mut s, v);
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn astm_is_detected_by_content_whatever_the_name() {
+        let head =
+            b"SAMPLE_NAME x\nNUM_POINTS 1\nVARS theta_i,phi_i,theta_s,phi_s,value\n\n0 0 0 0 1\n";
+        for name in ["a.csv", "a.txt", "a", "-"] {
+            assert_eq!(
+                detect_format(Path::new(name), head),
+                Some(Format::Astm),
+                "{name}"
+            );
+        }
+        let csv = b"theta_i,phi_i,theta_v,phi_v,value\n0,0,0,0,1\n";
+        assert_eq!(detect_format(Path::new("a.astm"), csv), Some(Format::Astm));
+        assert_eq!(detect_format(Path::new("-"), csv), Some(Format::Csv));
+    }
 }
