@@ -253,12 +253,14 @@ fn errors_name_what_failed_and_never_panic() {
     let good = write(dir.path(), "good.csv", &radians_csv());
     let phong = "rho_d=0.3,rho_s=0.5,f=50";
 
-    // Unknown model: a runtime error (exit 1) naming the model.
+    // Unknown model: a bad value on the command line, a usage error (exit 2)
+    // naming the model.
     let o = run(&["eval", "--model", "blinn-phong", "--params", phong, &good]);
-    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("blinn-phong"), "{}", stderr(&o));
 
-    // Unknown parameter, unknown option word, missing value, missing parameter.
+    // Unknown parameter, unknown option word, missing value, missing parameter,
+    // value out of range: usage errors (exit 2).
     for (params, name) in [
         ("rho_d=0.3,rho_s=0.5,f=50,zeta=1", "zeta"),
         ("rho_d=0.3,rho_s=0.5,f=50,lobe=sideways", "lobe"),
@@ -267,7 +269,7 @@ fn errors_name_what_failed_and_never_panic() {
         ("rho_d=0.3,rho_s=1.5,f=50", "rho_s"),
     ] {
         let o = run(&["eval", "--model", "phong", "--params", params, &good]);
-        assert_eq!(o.status.code(), Some(1), "{params}: {}", stderr(&o));
+        assert_eq!(o.status.code(), Some(2), "{params}: {}", stderr(&o));
         assert!(
             stderr(&o).contains(&format!("`{name}`")),
             "{params}: {}",

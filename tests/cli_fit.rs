@@ -230,7 +230,7 @@ fn errors_exit_with_a_message_and_no_panic() {
                 "-o",
                 "x.csv",
             ],
-            1,
+            2,
             "`rho_s`",
         ),
         (
@@ -245,7 +245,7 @@ fn errors_exit_with_a_message_and_no_panic() {
                 "-o",
                 "x.csv",
             ],
-            1,
+            2,
             "spiral",
         ),
     ];

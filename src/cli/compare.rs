@@ -3,7 +3,10 @@
 
 use anyhow::Context;
 use brdfkit::fit::{compare, FitConfig, FitReport, Metric, SolverKind};
-use brdfkit::measured::{format_of, load_brdf, load_samples, Format, LoadOptions};
+use brdfkit::measured::{
+    display_path, format_of_bytes, load_brdf_from_bytes, load_samples_from_bytes, read_input,
+    Format, LoadOptions,
+};
 use brdfkit::models::{ModelKind, Params};
 use brdfkit::render::report::{fmt_num, ReportOptions};
 use brdfkit::render::write_compare_report_with;
@@ -13,8 +16,12 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-/// The table `compare` uses when no FILE is given.
-const DEFAULT_FIXTURE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/default.csv");
+/// The table `compare` uses when no FILE is given, compiled into the binary
+/// (an installed binary has no source tree to read it from).
+const DEFAULT_FIXTURE: &[u8] = include_bytes!("../../fixtures/default.csv");
+
+/// How the bundled table is named in messages and the report.
+const DEFAULT_FIXTURE_NAME: &str = "bundled:default.csv";
 
 /// Measured tables without a grid (ASTM) are rendered by nearest-sample
 /// lookup, a linear scan per evaluation: only up to this many samples.
@@ -28,14 +35,16 @@ Examples:
   brdfkit compare blue.binary --models phong,cook-torrance --metric cosine -o blue-report
   brdfkit compare data.csv --solvers brent --max-theta 80 --json --quiet
 
-FILE may be CSV, MERL .binary, ASTM .astm or EXR; without FILE the bundled
-fixture ", env!("CARGO_MANIFEST_DIR"), "/fixtures/default.csv is used.
+FILE may be CSV, MERL .binary, ASTM .astm or EXR, or `-` for standard input;
+without FILE the fixture fixtures/default.csv, compiled into brdfkit, is used.
 Every model is fitted with every solver (Lambert, which has no shape parameter,
 once) and DIR receives report.md and report.html with a table of the fits
 (ranked by the metric's RMSE), error-against-run-time plots, polar plots of
 incidence-plane slices, and rendered spheres as PNG (sRGB) and EXR (linear):
 the data's own sphere where FILE is a measured table (MERL, EXR, ASTM), then
 each fit. Existing files in DIR are kept unless --force (exit 1, nothing written).
+The report is written into a hidden temporary folder next to DIR and moved into
+place at the end: an interrupted or failed run leaves no partial report.
 Metrics: l2, cosine, log, relative. Solvers: brent, nelder-mead."))]
 pub struct Args {
     /// The table to fit (default: the bundled fixture).
@@ -121,16 +130,70 @@ impl Progress {
 
 /// The data as a BRDF for its own sphere and slice curves, where it is a
 /// measured table, with how it is evaluated.
-fn tabulated(file: &Path, samples: usize) -> anyhow::Result<Option<(Box<dyn Brdf>, String)>> {
-    let note = match format_of(file)? {
+fn tabulated(
+    bytes: &[u8],
+    file: &Path,
+    samples: usize,
+) -> anyhow::Result<Option<(Box<dyn Brdf>, String)>> {
+    let note = match format_of_bytes(bytes, file)? {
         Format::Merl | Format::Exr => "trilinear interpolation in the measured MERL table",
         Format::Astm if samples <= MAX_NEAREST_SAMPLES => {
             "the nearest measured sample (blocky where the table is sparse)"
         }
         Format::Astm | Format::Csv => return Ok(None),
     };
-    let brdf = load_brdf(file).with_context(|| format!("reading {} as a BRDF", file.display()))?;
+    // The reader's errors name the file.
+    let brdf = load_brdf_from_bytes(bytes, file)?;
     Ok(Some((brdf, note.to_string())))
+}
+
+/// Writes the report through `write` into a fresh temporary folder next to
+/// `dir`, then moves it into place: renamed to `dir` when that does not
+/// exist, else its files moved into `dir` (each refused, before any is
+/// moved, if it exists without `force` or is not a regular file). The
+/// temporary folder is registered for removal on SIGINT/SIGTERM, so the
+/// report is complete or absent.
+fn write_report_in_place(
+    dir: &Path,
+    force: bool,
+    write: impl FnOnce(&Path) -> anyhow::Result<PathBuf>,
+) -> anyhow::Result<PathBuf> {
+    let tmp = brdfkit::io::temp_path(dir);
+    brdfkit::io::create_temporary_dir(&tmp, dir)?;
+    let remove = |tmp: &Path| {
+        brdfkit::io::finish_temporary_dir(tmp, || {
+            let _ = std::fs::remove_dir_all(tmp);
+        });
+    };
+    let md = match write(&tmp) {
+        Ok(md) => md,
+        Err(e) => {
+            remove(&tmp);
+            return Err(e);
+        }
+    };
+    let name = md.file_name().map(PathBuf::from).unwrap_or_default();
+    let moved = brdfkit::io::finish_temporary_dir(&tmp, || -> anyhow::Result<()> {
+        if std::fs::symlink_metadata(dir).is_err() && std::fs::rename(&tmp, dir).is_ok() {
+            return Ok(());
+        }
+        let mut moves = Vec::new();
+        for entry in std::fs::read_dir(&tmp).map_err(|e| Error::io(dir, e))? {
+            let from = entry.map_err(|e| Error::io(dir, e))?.path();
+            let to = dir.join(from.file_name().unwrap_or_default());
+            moves.push((from, brdfkit::io::output_target(&to, force)?));
+        }
+        for (from, to) in moves {
+            std::fs::rename(&from, &to).map_err(|e| Error::io(&to, e))?;
+        }
+        let _ = std::fs::remove_dir_all(&tmp);
+        Ok(())
+    });
+    if let Err(e) = moved {
+        remove(&tmp);
+        return Err(e);
+    }
+    Ok(dir.join(name))
 }
 
 /// Runs `brdfkit compare`.
@@ -184,21 +247,30 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if !args.force && md.exists() {
         return Err(Error::Exists(md).into());
     }
-    let file = args
-        .file
-        .clone()
-        .unwrap_or_else(|| PathBuf::from(DEFAULT_FIXTURE));
-    if args.file.is_none() && !file.exists() {
-        anyhow::bail!(
-            "the bundled fixture {} is missing; give FILE",
-            file.display()
-        );
-    }
+    let (file, bytes) = match &args.file {
+        Some(f) => (f.clone(), read_input(f)?),
+        None => (
+            PathBuf::from(DEFAULT_FIXTURE_NAME),
+            DEFAULT_FIXTURE.to_vec(),
+        ),
+    };
+    let shown = display_path(&file);
     let progress = Progress { quiet: args.quiet };
 
-    let pb = progress.spinner(format!("reading {}", file.display()));
-    let samples = load_samples(&file, &LoadOptions { max_theta })
-        .with_context(|| format!("reading {}", file.display()));
+    let pb = progress.spinner(format!("reading {}", shown.display()));
+    // The readers' errors name the file: no context that repeats it.
+    let samples = load_samples_from_bytes(&bytes, &file, &LoadOptions { max_theta })
+        .map_err(anyhow::Error::from)
+        .and_then(|s| match max_theta {
+            Some(_) if s.is_empty() => {
+                let d = args.max_theta.unwrap_or_default();
+                Err(anyhow::anyhow!(
+                    "{}: --max-theta {d} drops every sample (none has both θi and θv ≤ {d}°)",
+                    shown.display()
+                ))
+            }
+            _ => Ok(s),
+        });
     let samples = match samples {
         Ok(s) => s,
         Err(e) => {
@@ -206,7 +278,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             return Err(e);
         }
     };
-    let table = tabulated(&file, samples.len());
+    let table = tabulated(&bytes, &file, samples.len());
+    drop(bytes);
     pb.finish_and_clear();
     let table = table?;
 
@@ -215,7 +288,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     for m in &unique {
         pb.set_message(m.name().to_string());
         let r = compare(&samples, &[*m], &solvers, &config)
-            .with_context(|| format!("fitting {} to {}", m, file.display()));
+            .with_context(|| format!("fitting {} to {}", m, shown.display()));
         match r {
             Ok(r) => reports.extend(r),
             Err(e) => {
@@ -231,23 +304,25 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let opts = ReportOptions {
         sphere_size: args.size,
         force: args.force,
-        source: Some(file.display().to_string()),
+        source: Some(shown.display().to_string()),
         data_note: table.as_ref().map(|t| t.1.clone()),
         ..ReportOptions::default()
     };
     let pb = progress.bar(0, "report".into());
-    let written = write_compare_report_with(
-        dir,
-        &samples,
-        table.as_ref().map(|t| &*t.0),
-        &reports,
-        &opts,
-        &mut |done, total, what| {
-            pb.set_length(total as u64);
-            pb.set_position(done as u64);
-            pb.set_message(what.to_string());
-        },
-    );
+    let written = write_report_in_place(dir, args.force, |tmp| {
+        Ok(write_compare_report_with(
+            tmp,
+            &samples,
+            table.as_ref().map(|t| &*t.0),
+            &reports,
+            &opts,
+            &mut |done, total, what| {
+                pb.set_length(total as u64);
+                pb.set_position(done as u64);
+                pb.set_message(what.to_string());
+            },
+        )?)
+    });
     pb.finish_and_clear();
     let md = written.with_context(|| format!("writing the report to {}", dir.display()))?;
 
@@ -255,14 +330,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let mut w = stdout.lock();
     if args.json {
         let out = serde_json::json!({
-            "file": file.display().to_string(),
+            "file": shown.display().to_string(),
             "samples": samples.len(),
             "report": md.display().to_string(),
             "fits": reports,
         });
         writeln!(w, "{}", serde_json::to_string(&out)?)?;
     } else {
-        print_table(&mut w, &reports, &file, samples.len(), &md)?;
+        print_table(&mut w, &reports, &shown, samples.len(), &md)?;
     }
     w.flush()?;
     Ok(())

@@ -1,6 +1,5 @@
 //! `brdfkit eval`: a model evaluated at the direction pairs of a CSV file.
 
-use anyhow::Context;
 use brdfkit::measured::{format_number, queries};
 use brdfkit::spectrum::RGB_WAVELENGTHS_NM;
 use brdfkit::{Brdf, Material};
@@ -19,7 +18,13 @@ QUERIES.csv has a header with theta_i, phi_i, theta_v, phi_v in radians (or the
 same names with _deg), optionally lambda_nm; other columns are copied through.
 θ ∈ [0, π] is accepted: a direction on or below the horizon gives 0.
 The output is the input CSV with a `value` column (1/sr) appended — or `r, g, b`
-when a coefficient is RGB and there is no lambda_nm column.
+when a coefficient is RGB and there is no lambda_nm column. Columns of QUERIES
+named value, r, g or b (an earlier evaluation, or a measured table) are
+replaced: they are dropped from the copy (a note on stderr says so) and the new
+results appended, so the output never has two columns of one name.
+QUERIES may be `-` for standard input. Comment lines (#) and blank lines are
+skipped. A bad --model or --params value is a usage error (exit 2); a bad
+QUERIES file exits 1.
 
 Parameters: rho_d, rho_s, f, m, f0, eta, k (an RGB value is r:g:b) and the
 options lobe=mirror|halfway, norm=energy|none, d=beckmann|ggx,
@@ -31,15 +36,23 @@ pub struct Args {
     /// Parameters and options, `k=v,k=v`.
     #[arg(long, default_value = "")]
     params: String,
-    /// CSV of direction pairs.
+    /// CSV of direction pairs (`-`: standard input).
     queries: PathBuf,
 }
 
 /// Runs `brdfkit eval`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let material = Material::from_args(&args.model, &args.params)
-        .with_context(|| format!("model {}", args.model))?;
-    let q = queries::read(&args.queries)?;
+        .map_err(|e| super::usage(format!("model {}: {e}", args.model)))?;
+    let mut q = queries::read(&args.queries)?;
+    let dropped = q.drop_columns(&["value", "r", "g", "b"]);
+    if !dropped.is_empty() {
+        eprintln!(
+            "note: {}: the column(s) {} are replaced by the new results",
+            queries_name(&args.queries),
+            dropped.join(", ")
+        );
+    }
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());
     let rgb = material.is_rgb() && q.lambda_nm.is_none();
@@ -59,4 +72,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     out.flush()?;
     Ok(())
+}
+
+fn queries_name(p: &std::path::Path) -> String {
+    brdfkit::measured::display_path(p).display().to_string()
 }

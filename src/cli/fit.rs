@@ -16,12 +16,12 @@ Examples:
   brdfkit fit ../shared/data/cornell/krylon_blue.astm --model cook-torrance
   brdfkit fit blue.binary --model phong --fix lobe=halfway --metric cosine --max-theta 80
 
-FILE may be CSV, MERL .binary, ASTM .astm or EXR (detected by extension and
-content). --fix takes options and fixed values (k=v,…), which are not optimised.
+FILE may be CSV, MERL .binary, ASTM .astm or EXR (detected by content and
+extension); `-` reads standard input (not EXR), and pipes work too. --fix takes options and fixed values (k=v,…), which are not optimised.
 Metrics: l2 (on R), cosine (on R·cos θi, solid-angle weighted), log
 (on ln(1 + R·cos θi)), relative. Solvers: brent (default), nelder-mead.")]
 pub struct Args {
-    /// The table to fit.
+    /// The table to fit (`-`: standard input).
     file: PathBuf,
     /// Model: lambert, phong or cook-torrance.
     #[arg(long)]
@@ -63,11 +63,22 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         d => d.map(f64::to_radians),
     };
-    let samples = load_samples(&args.file, &LoadOptions { max_theta })
-        .with_context(|| format!("reading {}", args.file.display()))?;
+    // The readers' errors name the file: no context that repeats it.
+    let samples = load_samples(&args.file, &LoadOptions { max_theta })?;
+    if let (Some(d), true) = (args.max_theta, samples.is_empty()) {
+        anyhow::bail!(
+            "{}: --max-theta {d} drops every sample (none has both θi and θv ≤ {d}°)",
+            brdfkit::measured::display_path(&args.file).display()
+        );
+    }
     let t_load = t0.elapsed().as_secs_f64();
-    let report = fit(&samples, model, &config)
-        .with_context(|| format!("fitting {} to {}", model, args.file.display()))?;
+    let report = fit(&samples, model, &config).with_context(|| {
+        format!(
+            "fitting {} to {}",
+            model,
+            brdfkit::measured::display_path(&args.file).display()
+        )
+    })?;
     let stdout = std::io::stdout();
     let mut w = stdout.lock();
     if args.json {

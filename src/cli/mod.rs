@@ -21,6 +21,51 @@ impl std::fmt::Display for UsageError {
 
 impl std::error::Error for UsageError {}
 
+/// A usage error (exit 2) with the message `e`.
+pub fn usage(e: impl std::fmt::Display) -> anyhow::Error {
+    anyhow::Error::new(UsageError(e.to_string()))
+}
+
+/// Bytes of memory a request may use: `MemAvailable` from `/proc/meminfo`,
+/// else `MemTotal`, else 4 GiB (a machine that does not say).
+pub fn available_memory() -> u64 {
+    const FALLBACK: u64 = 4 << 30;
+    let Ok(text) = std::fs::read_to_string("/proc/meminfo") else {
+        return FALLBACK;
+    };
+    let field = |key: &str| {
+        text.lines()
+            .find_map(|l| l.strip_prefix(key))
+            .and_then(|rest| {
+                rest.trim()
+                    .trim_end_matches("kB")
+                    .trim()
+                    .parse::<u64>()
+                    .ok()
+            })
+            .map(|kib| kib.saturating_mul(1024))
+    };
+    field("MemAvailable:")
+        .or_else(|| field("MemTotal:"))
+        .unwrap_or(FALLBACK)
+}
+
+/// Refuses (a usage error: the size came from the command line) a request
+/// estimated at `bytes` that cannot fit in the available memory.
+pub fn check_memory(what: &str, bytes: u128) -> anyhow::Result<()> {
+    let avail = available_memory();
+    if bytes > u128::from(avail) {
+        let gib = |b: u128| b as f64 / f64::from(1u32 << 30);
+        return Err(usage(format!(
+            "{what} needs about {:.1} GiB of memory, more than the {:.1} GiB available: \
+             ask for less",
+            gib(bytes),
+            gib(u128::from(avail))
+        )));
+    }
+    Ok(())
+}
+
 /// Fit, compare and evaluate reflection models on measured BRDF data.
 #[derive(Debug, Parser)]
 #[command(name = "brdfkit", version, about, long_about = None)]

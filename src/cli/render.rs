@@ -20,7 +20,8 @@ MAT.json is a material, e.g.
 a spectral one, e.g.
   {\"model\": \"lambert\", \"params\": {\"rho_d\":
     {\"lambda_nm\": [400, 500, 600, 700], \"values\": [0.1, 0.2, 0.6, 0.8]}}}
-or the output of `brdfkit fit --json` (its \"material\" field is rendered).
+or the output of `brdfkit fit --json` (its \"material\" field is rendered
+whenever there is one, spectral fits included).
 With --material, OUT names the PNG and its EXR twin: `-o phong.png`,
 `-o phong.exr` and `-o phong` all write phong.png (8-bit sRGB) and phong.exr
 (linear f32). The sphere (--size pixels, 256 by default) is seen from +z under a
@@ -35,7 +36,8 @@ With --seed-figures, OUT is a directory (created if missing) that receives the
 lecture's rows of spheres, one PNG and one EXR per row: ambient coefficient
 rising, diffuse coefficient rising, specular coefficient rising, specular
 exponent falling, the full Phong model in colour, and mirror against halfway
-lobes. --size is then the size of each sphere (128 by default).
+lobes. --size is then the size of each sphere (128 by default); --supersample
+and --rgb-approx apply to --material only and are refused with --seed-figures.
 
 Existing files are kept unless --force (exit 1, nothing written).")]
 pub struct Args {
@@ -51,9 +53,10 @@ pub struct Args {
     /// Image size in pixels (each sphere's size with --seed-figures).
     #[arg(long, value_name = "N")]
     size: Option<usize>,
-    /// Samples per pixel along each axis, for antialiasing (--material only).
-    #[arg(long, value_name = "N", default_value_t = 2)]
-    supersample: usize,
+    /// Samples per pixel along each axis, for antialiasing (--material only;
+    /// 2 by default).
+    #[arg(long, value_name = "N")]
+    supersample: Option<usize>,
     /// Render a spectral material at 610, 550 and 465 nm for r, g, b instead
     /// of through the CIE 1931 matching functions (--material only).
     #[arg(long)]
@@ -83,16 +86,25 @@ fn image_paths(out: &Path) -> anyhow::Result<(PathBuf, PathBuf)> {
     }
 }
 
-/// A material from JSON: the material itself, or any object with a
-/// `material` field (the output of `brdfkit fit --json`).
-fn parse_material(text: &str) -> serde_json::Result<Material> {
+/// A material from JSON: the `material` field of any object that has one
+/// (the output of `brdfkit fit --json`, whose top-level `params` may hold
+/// per-wavelength arrays), else the object itself. A malformed sampled
+/// spectrum is reported with the parameter's name.
+fn parse_material(text: &str) -> anyhow::Result<Material> {
     let v: serde_json::Value = serde_json::from_str(text)?;
-    match v.get("material") {
-        Some(m) if v.get("model").is_none() || v.get("params").is_none() => {
-            serde_json::from_value(m.clone())
+    let m = match v.get("material") {
+        Some(m) if m.is_object() => m.clone(),
+        _ => v,
+    };
+    if let Some(params) = m.get("params").and_then(|p| p.as_object()) {
+        for (name, value) in params {
+            if value.get("lambda_nm").is_some() || value.get("values").is_some() {
+                serde_json::from_value::<brdfkit::Spectrum>(value.clone())
+                    .map_err(|e| brdfkit::Error::param(name.clone(), e.to_string()))?;
+            }
         }
-        _ => serde_json::from_value(v),
     }
+    Ok(serde_json::from_value(m)?)
 }
 
 /// Runs `brdfkit render`.
@@ -103,13 +115,22 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             return Err(usage(format!("--size {n} is not in 1..={MAX_SIZE}")));
         }
     }
-    if args.supersample == 0 || args.supersample > 8 {
-        return Err(usage(format!(
-            "--supersample {} is not in 1..=8",
-            args.supersample
-        )));
+    if let Some(n) = args.supersample {
+        if n == 0 || n > 8 {
+            return Err(usage(format!("--supersample {n} is not in 1..=8")));
+        }
     }
     if args.seed_figures {
+        for (given, flag) in [
+            (args.supersample.is_some(), "--supersample"),
+            (args.rgb_approx, "--rgb-approx"),
+        ] {
+            if given {
+                return Err(usage(format!(
+                    "{flag} applies to --material only, not to --seed-figures"
+                )));
+            }
+        }
         let dir = &args.output;
         if dir.is_file() {
             return Err(usage(format!(
@@ -146,7 +167,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         parse_material(&text).with_context(|| format!("{}: not a material", mat_path.display()))?;
     let opts = SphereOptions {
         size: args.size.unwrap_or(256),
-        supersample: args.supersample,
+        supersample: args.supersample.unwrap_or(2),
         ..SphereOptions::default()
     };
     let img = if args.rgb_approx {

@@ -16,7 +16,13 @@ Examples:
 Schemes: uniform (pairs uniform in solid angle), gonio (θi in 10° steps, a θv × φv
 grid), merl (the half/difference grid). --noise is the σ of multiplicative
 Gaussian noise (0.02 = 2 %). The same seed gives the same file on every run.
-An existing output file is kept unless --force.")]
+`-o -` writes the CSV to standard output. An existing output file is kept
+unless --force; an output that is not a regular file (a FIFO, a device, a
+directory, a dangling symlink) is refused even with --force; with --force a
+symlink to a regular file is written through (the link stays a link).
+A request that cannot fit in memory is refused before any work.
+Bad values (--samples 0, --noise -0.1, --outliers 2, --scheme grid, bad
+--params) are usage errors: exit 2.")]
 pub struct Args {
     /// Model: lambert, phong or cook-torrance.
     #[arg(long)]
@@ -42,7 +48,7 @@ pub struct Args {
     /// RNG seed.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Output CSV file.
+    /// Output CSV file (`-`: standard output).
     #[arg(short, long)]
     output: PathBuf,
     /// Overwrite an existing output file.
@@ -52,11 +58,40 @@ pub struct Args {
 
 /// Runs `brdfkit synth`.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    use super::usage;
     let material = Material::from_args(&args.model, &args.params)
-        .with_context(|| format!("model {}", args.model))?;
+        .map_err(|e| usage(format!("model {}: {e}", args.model)))?;
+    for (flag, v) in [
+        ("--noise", args.noise),
+        ("--additive-noise", args.additive_noise),
+        ("--outliers", args.outliers),
+    ] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(usage(format!(
+                "{flag} {} is not a finite number ≥ 0",
+                brdfkit::measured::format_number(v)
+            )));
+        }
+    }
+    if args.outliers > 1.0 {
+        return Err(usage(format!(
+            "--outliers {} is not a fraction in [0, 1]",
+            brdfkit::measured::format_number(args.outliers)
+        )));
+    }
+    if args.samples == 0 {
+        return Err(usage("--samples 0: at least 1 direction pair is needed"));
+    }
+    // Per pair: 4 angles, up to 3 channels and a weight (f64), with the
+    // generator's working copies: about twice that.
+    let per_pair = 2 * 8 * (4 + 3 + 1);
+    super::check_memory(
+        &format!("--samples {}", args.samples),
+        args.samples as u128 * per_pair,
+    )?;
     let config = SynthConfig {
         samples: args.samples,
-        scheme: Scheme::parse(&args.scheme)?,
+        scheme: Scheme::parse(&args.scheme).map_err(usage)?,
         noise: Noise {
             multiplicative: args.noise,
             additive: args.additive_noise,
@@ -65,16 +100,29 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         seed: args.seed,
         channels: None,
     };
-    if !args.force && args.output.exists() {
-        return Err(brdfkit::Error::Exists(args.output.clone()).into());
+    let to_stdout = args.output.as_os_str() == "-";
+    if !to_stdout {
+        // Refuse before the work what the write would refuse.
+        brdfkit::io::output_target(&args.output, args.force)?;
     }
     let samples = synthesize(&material, &config)?;
-    brdfkit::measured::csv::write(&args.output, &samples, args.force)?;
+    if to_stdout {
+        let stdout = std::io::stdout();
+        let mut w = std::io::BufWriter::new(stdout.lock());
+        brdfkit::measured::csv::write_to(&mut w, &samples)?;
+        std::io::Write::flush(&mut w).context("writing to standard output")?;
+    } else {
+        brdfkit::measured::csv::write(&args.output, &samples, args.force)?;
+    }
     eprintln!(
         "wrote {} direction pairs × {} channel(s) to {}",
         samples.len(),
         samples.channels().len(),
-        args.output.display()
+        if to_stdout {
+            "standard output".into()
+        } else {
+            args.output.display().to_string()
+        }
     );
     Ok(())
 }
