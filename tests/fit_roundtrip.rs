@@ -413,11 +413,17 @@ fn metrics_and_solvers_agree_on_noiseless_data() {
                 "{metric} {solver:?}: {:?}",
                 r.params
             );
-            assert!(!r.trace.is_empty());
-            assert!(r
-                .trace
-                .windows(2)
-                .all(|w| w[1][0] >= w[0][0] && w[1][1] <= w[0][1]));
+            // The trace records the best error so far (monotone by
+            // construction, so not asserted): check what it can get wrong —
+            // it starts at a real error and ends at the reported one.
+            let (first, last) = (r.trace[0], r.trace[r.trace.len() - 1]);
+            assert!(first[1].is_finite() && first[1] >= 0.0, "{:?}", r.trace);
+            assert!(
+                (last[1] - r.error.metric_rmse).abs() <= 1e-9 + 1e-6 * r.error.metric_rmse,
+                "{metric} {solver:?}: trace ends at {}, the fit reports {}",
+                last[1],
+                r.error.metric_rmse
+            );
         }
     }
 }

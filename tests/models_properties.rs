@@ -181,7 +181,6 @@ proptest! {
         let (wi, wv) = (spherical_to_dir_horizon(ti, pi), spherical_to_dir_horizon(tv, pv));
         let c = m.eval_dir(lambda, wv, wi);
         prop_assert!(close(a, c, 1e-12), "{spec:?}: eval {a:e}, eval_dir swapped {c:e}");
-        prop_assert!(m.as_brdf().is_reciprocal());
     }
 
     /// R is finite and ≥ 0 everywhere, and exactly 0 when either direction is

@@ -156,23 +156,25 @@ fn grid_places_panels_in_cells() {
 }
 
 #[test]
-fn hstack_with_labels_adds_a_strip_when_a_font_exists() {
+fn hstack_with_labels_draws_text_with_the_bundled_font() {
     let a = Image::new(40, 30, [1.0; 3]);
     let labels = vec!["one".to_string(), "two".to_string()];
     let g = brdfkit::render::image::hstack(&[&a, &a], Some(&labels)).unwrap();
     let o = GridOptions::default();
     assert_eq!(g.width(), 2 * 40 + 3 * o.gap);
-    if brdfkit::render::font::ensure_font() {
-        assert_eq!(g.height(), 30 + o.label_height + 2 * o.gap);
-        // Some text pixels under the first panel.
-        let y0 = o.gap + 30;
-        let lit = (0..o.label_height)
-            .flat_map(|y| (0..g.width()).map(move |x| (x, y0 + y)))
-            .filter(|&(x, y)| g.get(x, y).unwrap()[0] > 0.1)
-            .count();
-        assert!(lit > 10, "label text drawn ({lit} pixels)");
-    } else {
-        assert_eq!(g.height(), 30 + 2 * o.gap);
-    }
+    // No system font is needed: the font is compiled in.
+    assert!(
+        brdfkit::render::font::ensure_font(),
+        "the bundled font loads"
+    );
+    assert_eq!(g.height(), 30 + o.label_height + 2 * o.gap);
+    // Text pixels (differing from the strip's background) under the panels.
+    let y0 = o.gap + 30;
+    let background = g.get(0, y0).unwrap();
+    let lit = (0..o.label_height)
+        .flat_map(|y| (0..g.width()).map(move |x| (x, y0 + y)))
+        .filter(|&(x, y)| g.get(x, y).unwrap() != background)
+        .count();
+    assert!(lit > 10, "label text drawn ({lit} pixels)");
     assert!(g.all_finite());
 }

@@ -11,7 +11,7 @@ fn everything_is_drawn_without_text_when_no_font_exists() {
     // The only test in this binary, so no other thread has looked for a font yet.
     std::env::set_var("BRDFKIT_NO_FONT", "1");
     assert!(!font::ensure_font());
-    assert!(font::font_path().is_none());
+    assert!(font::font_name().is_none());
 
     let a = Image::new(10, 10, [1.0; 3]);
     let g = grid(

@@ -97,21 +97,28 @@ fn error_plots_are_svg_and_png_with_a_legend() {
     let files = error_vs_time(&rs, &dir.path().join("ev"), false).unwrap();
     assert_eq!(files.len(), 2);
     let svg = std::fs::read_to_string(dir.path().join("ev.svg")).unwrap();
-    assert!(svg.starts_with("<svg") || svg.contains("<svg"));
+    assert!(
+        svg.trim_start().starts_with("<svg"),
+        "{}",
+        &svg[..svg.len().min(80)]
+    );
     assert!(
         svg.contains("<polyline") || svg.contains("<path"),
         "lines drawn"
     );
-    if brdfkit::render::font::ensure_font() {
-        for r in &rs {
-            assert!(
-                svg.contains(&format!("{} / {}", r.model.name(), r.solver)),
-                "legend has {}",
-                r.solver
-            );
-        }
-        assert!(svg.contains("run time (s)"));
+    // The bundled font is always there: the legend and axis labels are text.
+    assert!(
+        brdfkit::render::font::ensure_font(),
+        "the bundled font loads"
+    );
+    for r in &rs {
+        assert!(
+            svg.contains(&format!("{} / {}", r.model.name(), r.solver)),
+            "legend has {}",
+            r.solver
+        );
     }
+    assert!(svg.contains("run time (s)"));
     assert_eq!(png_size(&dir.path().join("ev.png")), (900, 560));
     // Not overwritten without force.
     assert!(error_vs_time(&rs, &dir.path().join("ev"), false).is_err());

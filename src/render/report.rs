@@ -635,8 +635,7 @@ impl Doc<'_> {
         }
         if !font::ensure_font() {
             out.push(
-                "No font was found, so the plots have no text; set BRDFKIT_FONT to a .ttf file."
-                    .into(),
+                "Text is switched off (BRDFKIT_NO_FONT is set), so the plots have no text.".into(),
             );
         }
         if matches!(self.data.channels(), Channels::Spectral(_)) {
