@@ -70,7 +70,7 @@ fn everything_is_drawn_without_text_when_no_font_exists() {
     )
     .unwrap();
     let text = std::fs::read_to_string(md).unwrap();
-    assert!(text.contains("No font was found"));
+    assert!(text.contains("BRDFKIT_NO_FONT is set"), "{text}");
     for svg in [
         "error_vs_time.svg",
         "final_error_vs_time.svg",
