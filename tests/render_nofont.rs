@@ -11,7 +11,7 @@ fn everything_is_drawn_without_text_when_no_font_exists() {
     // The only test in this binary, so no other thread has looked for a font yet.
     std::env::set_var("BRDFKIT_NO_FONT", "1");
     assert!(!font::ensure_font());
-    assert!(font::font_path().is_none());
+    assert!(font::font_name().is_none());
 
     let a = Image::new(10, 10, [1.0; 3]);
     let g = grid(
@@ -70,7 +70,7 @@ fn everything_is_drawn_without_text_when_no_font_exists() {
     )
     .unwrap();
     let text = std::fs::read_to_string(md).unwrap();
-    assert!(text.contains("No font was found"));
+    assert!(text.contains("BRDFKIT_NO_FONT is set"), "{text}");
     for svg in [
         "error_vs_time.svg",
         "final_error_vs_time.svg",
