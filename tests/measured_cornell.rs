@@ -90,6 +90,7 @@ fn cornell_files_load() {
             &path,
             &LoadOptions {
                 max_theta: Some(70f64.to_radians()),
+                ..LoadOptions::default()
             },
         )
         .unwrap();

@@ -4,8 +4,8 @@
 
 use brdfkit::geometry::HalfDiff;
 use brdfkit::measured::merl::{
-    self, cell_centre, cell_weight, Interpolation, MerlBrdf, MerlTable, CELLS, FILE_LEN, PHI_D_RES,
-    SCALE, THETA_D_RES, THETA_H_RES,
+    self, cell_centre, cell_lower_edge, cell_weight, Interpolation, MerlBrdf, MerlTable, CELLS,
+    FILE_LEN, PHI_D_RES, SCALE, THETA_D_RES, THETA_H_RES,
 };
 use brdfkit::measured::nearest::NearestSampleBrdf;
 use brdfkit::measured::{astm, csv, detect_format, load_brdf, load_samples, Format, LoadOptions};
@@ -24,6 +24,11 @@ fn cook_torrance() -> Material {
 fn ct_table() -> &'static MerlTable {
     static T: OnceLock<MerlTable> = OnceLock::new();
     T.get_or_init(|| MerlTable::tabulate(&cook_torrance()).unwrap())
+}
+
+/// The BRDF of channel `c` stored in cell (i, j, k).
+fn table_value(c: usize, i: usize, j: usize, k: usize) -> f64 {
+    ct_table().value(c, i, j, k).unwrap()
 }
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -60,15 +65,15 @@ fn merl_write_read_is_bit_exact() {
 }
 
 #[test]
-fn merl_cells_hold_the_material_at_cell_centres() {
+fn merl_cells_hold_the_material_at_their_lower_edges() {
     let m = cook_torrance();
     let table = ct_table();
     let mut checked = 0;
     for i in 0..THETA_H_RES {
         for j in (0..THETA_D_RES).step_by(3) {
             for k in (0..PHI_D_RES).step_by(5) {
-                let (wi, wv) = cell_centre(i, j, k).to_dirs();
-                let below = !(wi.z > 0.0 && wv.z > 0.0);
+                let (wi, wv) = cell_lower_edge(i, j, k).to_dirs();
+                let below = !(wi.z > merl::HORIZON_Z && wv.z > merl::HORIZON_Z);
                 for c in 0..3 {
                     let v = table.value(c, i, j, k);
                     if below {
@@ -94,20 +99,24 @@ fn merl_brdf_lookups_match_the_material() {
     let m = cook_torrance();
     let nearest = MerlBrdf::new(ct_table().clone(), Interpolation::Nearest);
     let tri = MerlBrdf::new(ct_table().clone(), Interpolation::Trilinear);
-    // At cell centres both lookups give the cell (trilinear up to rounding of
-    // the recomputed angles), through the Brdf trait and the RGB band mapping.
+    // At cell positions (lower edges, the tabulated ones) trilinear gives the
+    // cell up to rounding of the recomputed angles, and so does the nearest
+    // lookup at the centres (inside the cell, away from the edges' rounding),
+    // through the Brdf trait and the RGB band mapping.
     for (i, j, k) in [
         (0, 0, 0),
         (3, 10, 20),
         (20, 45, 90),
         (50, 30, 170),
-        (89, 5, 179),
+        (85, 2, 179),
         (10, 60, 1),
     ] {
-        let (wi, wv) = cell_centre(i, j, k).to_dirs();
+        let (wi, wv) = cell_lower_edge(i, j, k).to_dirs();
+        let (ci, cv) = cell_centre(i, j, k).to_dirs();
         for (lambda, c) in [(650.0, 0), (520.0, 1), (420.0, 2)] {
             let want = m.eval_dir(RGB_WAVELENGTHS_NM[c], wi, wv);
-            assert!(rel(nearest.eval_dir(lambda, wi, wv), want) < 1e-12);
+            let cell = table_value(c, i, j, k);
+            assert!(rel(nearest.eval_dir(lambda, ci, cv), cell) < 1e-12);
             assert!(
                 rel(tri.eval_dir(lambda, wi, wv), want) < 1e-9,
                 "{i} {j} {k}"
@@ -151,8 +160,9 @@ fn merl_to_samples_cells_weights_and_cutoff() {
     assert_eq!(s.channels(), &Channels::Rgb);
     // Every sample is a valid cell above the horizon; the tabulated table marks
     // exactly the below-horizon cells missing, so the counts agree.
-    assert_eq!(s.len(), table.valid_cells());
-    assert!(s.len() > CELLS / 2 && s.len() < CELLS, "{}", s.len());
+    // Two rows per cell: (ωi, ωv) and (ωv, ωi).
+    assert_eq!(s.len(), 2 * table.valid_cells());
+    assert!(s.len() > CELLS && s.len() < 2 * CELLS, "{}", s.len());
     // Values are the material at the sample directions.
     let p = s.pairs();
     for k in (0..s.len()).step_by(997) {
@@ -169,6 +179,9 @@ fn merl_to_samples_cells_weights_and_cutoff() {
     assert!(s.weight().iter().all(|&w| w > 0.0));
     let w0 = cell_weight(0, 0);
     assert_eq!(s.weight()[0], w0);
+    assert_eq!(s.weight()[1], w0);
+    assert_eq!(s.theta_i()[1], s.theta_v()[0]);
+    assert_eq!(s.phi_i()[0], s.phi_v()[1]);
     // Non-uniform θh spacing: a θh cell near 90° is much wider than one near 0°.
     assert!(cell_weight(89, 10) > 50.0 * cell_weight(1, 10));
     // With a cut-off, every θ is within it and the table shrinks.
@@ -181,7 +194,7 @@ fn merl_to_samples_cells_weights_and_cutoff() {
     let n = merl::merl_index(0, 0, 0);
     stored[CELLS + n] = -1.0;
     let t2 = MerlTable::from_stored(stored).unwrap();
-    assert_eq!(t2.to_samples(None).unwrap().len(), s.len() - 1);
+    assert_eq!(t2.to_samples(None).unwrap().len(), s.len() - 2);
 }
 
 fn gonio_angles() -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) {
@@ -258,6 +271,7 @@ fn astm_write_read_spectral_phong() {
         &path,
         &LoadOptions {
             max_theta: Some(60f64.to_radians()),
+            ..LoadOptions::default()
         },
     )
     .unwrap();
@@ -341,7 +355,7 @@ fn exr_round_trip_is_lossless() {
     let s = read_exr_samples(&path).unwrap();
     assert_eq!(s, table.to_samples(None).unwrap());
     let b = load_brdf(&path).unwrap();
-    let (wi, wv) = cell_centre(10, 20, 30).to_dirs();
+    let (wi, wv) = cell_lower_edge(10, 20, 30).to_dirs();
     assert!(
         rel(
             b.eval_dir(550.0, wi, wv),
@@ -432,11 +446,12 @@ fn format_detection() {
     let mpath = dir.path().join("ct.bin");
     ct_table().write(&mpath, false).unwrap();
     let s = load_samples(&mpath, &LoadOptions::default()).unwrap();
-    assert_eq!(s.len(), ct_table().valid_cells());
+    assert_eq!(s.len(), 2 * ct_table().valid_cells());
     let r = load_samples(
         &mpath,
         &LoadOptions {
             max_theta: Some(1.0),
+            ..LoadOptions::default()
         },
     )
     .unwrap();

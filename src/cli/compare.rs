@@ -3,7 +3,7 @@
 
 use anyhow::Context;
 use brdfkit::fit::{compare, FitConfig, FitReport, Metric, SolverKind};
-use brdfkit::measured::{format_of, load_brdf, load_samples, Format, LoadOptions};
+use brdfkit::measured::{format_of, load_brdf_with, load_samples, Format, LoadOptions};
 use brdfkit::models::{ModelKind, Params};
 use brdfkit::render::report::{fmt_num, ReportOptions};
 use brdfkit::render::write_compare_report_with;
@@ -53,6 +53,9 @@ pub struct Args {
     /// Error metric: l2, cosine, log or relative.
     #[arg(long, default_value = "l2")]
     metric: String,
+    /// Where a MERL cell stands: `lower` (its lower edge, the default) or `centre`.
+    #[arg(long, value_name = "lower|centre", default_value = "lower", value_parser = super::parse_merl_cell)]
+    merl_cell: brdfkit::measured::merl::MerlCell,
     /// Drop samples with θi or θv beyond this many degrees.
     #[arg(long, value_name = "DEG")]
     max_theta: Option<f64>,
@@ -121,7 +124,11 @@ impl Progress {
 
 /// The data as a BRDF for its own sphere and slice curves, where it is a
 /// measured table, with how it is evaluated.
-fn tabulated(file: &Path, samples: usize) -> anyhow::Result<Option<(Box<dyn Brdf>, String)>> {
+fn tabulated(
+    file: &Path,
+    samples: usize,
+    opts: &LoadOptions,
+) -> anyhow::Result<Option<(Box<dyn Brdf>, String)>> {
     let note = match format_of(file)? {
         Format::Merl | Format::Exr => "trilinear interpolation in the measured MERL table",
         Format::Astm if samples <= MAX_NEAREST_SAMPLES => {
@@ -129,7 +136,8 @@ fn tabulated(file: &Path, samples: usize) -> anyhow::Result<Option<(Box<dyn Brdf
         }
         Format::Astm | Format::Csv => return Ok(None),
     };
-    let brdf = load_brdf(file).with_context(|| format!("reading {} as a BRDF", file.display()))?;
+    let brdf = load_brdf_with(file, opts)
+        .with_context(|| format!("reading {} as a BRDF", file.display()))?;
     Ok(Some((brdf, note.to_string())))
 }
 
@@ -197,8 +205,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let progress = Progress { quiet: args.quiet };
 
     let pb = progress.spinner(format!("reading {}", file.display()));
-    let samples = load_samples(&file, &LoadOptions { max_theta })
-        .with_context(|| format!("reading {}", file.display()));
+    let load = LoadOptions {
+        max_theta,
+        merl_cell: args.merl_cell,
+    };
+    let samples = load_samples(&file, &load).with_context(|| format!("reading {}", file.display()));
     let samples = match samples {
         Ok(s) => s,
         Err(e) => {
@@ -206,7 +217,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             return Err(e);
         }
     };
-    let table = tabulated(&file, samples.len());
+    let table = tabulated(&file, samples.len(), &load);
     pb.finish_and_clear();
     let table = table?;
 

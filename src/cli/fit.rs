@@ -29,6 +29,9 @@ pub struct Args {
     /// Error metric: l2, cosine, log or relative.
     #[arg(long, default_value = "l2")]
     metric: String,
+    /// Where a MERL cell stands: `lower` (its lower edge, the default) or `centre`.
+    #[arg(long, value_name = "lower|centre", default_value = "lower", value_parser = super::parse_merl_cell)]
+    merl_cell: brdfkit::measured::merl::MerlCell,
     /// Drop samples with θi or θv beyond this many degrees.
     #[arg(long)]
     max_theta: Option<f64>,
@@ -63,8 +66,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         d => d.map(f64::to_radians),
     };
-    let samples = load_samples(&args.file, &LoadOptions { max_theta })
-        .with_context(|| format!("reading {}", args.file.display()))?;
+    let samples = load_samples(
+        &args.file,
+        &LoadOptions {
+            max_theta,
+            merl_cell: args.merl_cell,
+        },
+    )
+    .with_context(|| format!("reading {}", args.file.display()))?;
     let t_load = t0.elapsed().as_secs_f64();
     let report = fit(&samples, model, &config)
         .with_context(|| format!("fitting {} to {}", model, args.file.display()))?;

@@ -21,6 +21,11 @@ impl std::fmt::Display for UsageError {
 
 impl std::error::Error for UsageError {}
 
+/// The value of `--merl-cell` (`lower` or `centre`), for clap.
+fn parse_merl_cell(s: &str) -> Result<brdfkit::measured::merl::MerlCell, String> {
+    brdfkit::measured::merl::MerlCell::parse(s).map_err(|e| e.to_string())
+}
+
 /// Fit, compare and evaluate reflection models on measured BRDF data.
 #[derive(Debug, Parser)]
 #[command(name = "brdfkit", version, about, long_about = None)]

@@ -24,19 +24,32 @@
 //! negative numbers, so a negative entry is never an error. −0.0 is a valid 0.
 //! NaN and ±Inf are errors.
 //!
-//! # Cell centres and weights
-//! A cell stands for its centre θh = ((i + ½)/90)²·π/2, θd = (j + ½)/90·π/2,
-//! φd = (k + ½)/180·π, φh = 0 (isotropy); ωi = R_z(φh) R_y(θh) d(θd, φd) and ωv
-//! is the mirror of ωi about h ([`HalfDiff::to_dirs`]). Its weight
-//! ([`cell_weight`]) is the exact measure of the cell in (ωh, ωd) space,
-//! ∫ sin θh dθh dφh · ∫ sin θd dθd dφd over the cell with φh over [0, 2π):
+//! # Cell positions and weights
+//! A cell stands at its **lower edge** by default ([`MerlCell::LowerEdge`],
+//! DESIGN §6): θh = (i/90)²·π/2, θd = j/90·π/2, φd = k/180·π, φh = 0
+//! (isotropy) — the convention of every tool that maps a MERL index back to
+//! angles (fastmerl, Dupuy's dj_brdf, bsdfbenchmark/bbm's `merl_linearizer`).
+//! [`MerlCell::Centre`] puts it at its centre instead: θh = ((i + ½)/90)²·π/2,
+//! θd = (j + ½)/90·π/2, φd = (k + ½)/180·π. Either way ωi = R_z(φh) R_y(θh)
+//! d(θd, φd) and ωv is the mirror of ωi about h ([`HalfDiff::to_dirs`]).
 //!
-//! w(i, j) = 2π · (cos θh,lo − cos θh,hi) · (cos θd,lo − cos θd,hi) · π/180,
+//! A cell's weight ([`cell_weight`]) is its exact measure in (ωi, ωv) space,
+//! dωi dωv = 4 cos θd sin θd sin θh dθh dθd dφd dφh integrated over the cell
+//! with φh over [0, 2π) — the same for either position:
+//!
+//! w(i, j) = 2π · (cos θh,lo − cos θh,hi) · 2 (sin²θd,hi − sin²θd,lo) · π/180,
 //!
 //! with the cell edges θh,lo = (i/90)²·π/2, θh,hi = ((i+1)/90)²·π/2 (the
 //! non-uniform spacing), θd,lo = j/90·π/2, θd,hi = (j+1)/90·π/2. The weights of
-//! all cells sum to 2π². (The measure in (ωi, ωv) space is 4 cos θd times this:
-//! dωi dωv = 4 cos θd dωh dωd.)
+//! all cells of the half domain sum to 4π².
+//!
+//! # Both halves of the domain
+//! A MERL table stores φd ∈ [0, π) only, by reciprocity: each cell stands for
+//! the pair (ωi, ωv) *and* the pair (ωv, ωi). [`MerlTable::to_samples`] emits
+//! both rows, each with the cell's weight, so every metric integrates over all
+//! (ωi, ωv) pairs exactly as over a full gonioreflectometer table (for the
+//! `cosine` metric and a reciprocal model a cell contributes
+//! w·(R − y)²·(cos²θi + cos²θv)).
 //!
 //! # Reading cost
 //! [`MerlTable::read`] checks the 12-byte header against the file length before
@@ -69,6 +82,12 @@ pub const FILE_LEN: usize = HEADER_LEN + 3 * CELLS * 8;
 pub const SCALE: [f64; 3] = [1.0 / 1500.0, 1.15 / 1500.0, 1.66 / 1500.0];
 /// The stored value [`MerlTable::tabulate`] writes for a missing cell.
 pub const MISSING: f64 = -1.0;
+/// A cell position counts as above the horizon when cos θ of both ωi and ωv
+/// exceeds this. Lower edges put many cells exactly on the horizon
+/// (θh + θd = 90°, e.g. θh index 30 = 10° with θd index 80), where the
+/// computed cosine is rounding noise (≈ 1e-17) of either sign; such cells are
+/// on the horizon, so missing (tabulated) or skipped (sample sets).
+pub const HORIZON_Z: f64 = 1e-9;
 /// The channel names of a MERL table, in file order.
 pub const CHANNEL_NAMES: [&str; 3] = ["red", "green", "blue"];
 
@@ -132,16 +151,78 @@ pub fn phi_d_index(phi_d: f64) -> usize {
     clamp_index(fold_phi_d(phi_d) / PI * PHI_D_RES as f64, PHI_D_RES)
 }
 
-/// The half/difference angles of the centre of cell (i, j, k), with φh = 0.
+/// Where a MERL cell stands in angle space (module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum MerlCell {
+    /// At its lower edge: θh = (i/90)²·π/2, θd = j/90·π/2, φd = k/180·π (the
+    /// default, DESIGN §6).
+    #[default]
+    LowerEdge,
+    /// At its centre: θh = ((i + ½)/90)²·π/2, θd = (j + ½)/90·π/2,
+    /// φd = (k + ½)/180·π.
+    Centre,
+}
+
+impl MerlCell {
+    /// The name used on the command line: `lower` or `centre`.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            MerlCell::LowerEdge => "lower",
+            MerlCell::Centre => "centre",
+        }
+    }
+
+    /// The position called `s` (`lower` or `centre`; `center` is accepted).
+    ///
+    /// # Errors
+    /// [`Error::Param`] naming `merl-cell` for any other word.
+    pub fn parse(s: &str) -> Result<Self> {
+        match s {
+            "lower" | "lower-edge" => Ok(MerlCell::LowerEdge),
+            "centre" | "center" => Ok(MerlCell::Centre),
+            _ => Err(Error::param(
+                "merl-cell",
+                format!("`{s}` is not one of lower|centre"),
+            )),
+        }
+    }
+
+    /// The offset of the position within a cell, in index units (0 or ½).
+    #[inline]
+    #[must_use]
+    pub fn offset(self) -> f64 {
+        match self {
+            MerlCell::LowerEdge => 0.0,
+            MerlCell::Centre => 0.5,
+        }
+    }
+}
+
+/// The half/difference angles of cell (i, j, k) at position `cell`, with φh = 0.
 #[must_use]
-pub fn cell_centre(i: usize, j: usize, k: usize) -> HalfDiff {
-    let u = (i as f64 + 0.5) / THETA_H_RES as f64;
+pub fn cell_position(i: usize, j: usize, k: usize, cell: MerlCell) -> HalfDiff {
+    let o = cell.offset();
+    let u = (i as f64 + o) / THETA_H_RES as f64;
     HalfDiff {
         theta_h: u * u * FRAC_PI_2,
         phi_h: 0.0,
-        theta_d: (j as f64 + 0.5) / THETA_D_RES as f64 * FRAC_PI_2,
-        phi_d: (k as f64 + 0.5) / PHI_D_RES as f64 * PI,
+        theta_d: (j as f64 + o) / THETA_D_RES as f64 * FRAC_PI_2,
+        phi_d: (k as f64 + o) / PHI_D_RES as f64 * PI,
     }
+}
+
+/// The half/difference angles of the lower edge of cell (i, j, k) (the
+/// default position), with φh = 0.
+#[must_use]
+pub fn cell_lower_edge(i: usize, j: usize, k: usize) -> HalfDiff {
+    cell_position(i, j, k, MerlCell::LowerEdge)
+}
+
+/// The half/difference angles of the centre of cell (i, j, k), with φh = 0.
+#[must_use]
+pub fn cell_centre(i: usize, j: usize, k: usize) -> HalfDiff {
+    cell_position(i, j, k, MerlCell::Centre)
 }
 
 /// cos a − cos b, accurately: 2 sin((a+b)/2) sin((b−a)/2).
@@ -157,19 +238,21 @@ fn theta_h_weight(i: usize) -> f64 {
     cos_diff(edge(i), edge(i + 1))
 }
 
+/// ∫ 4 cos θd sin θd dθd over θd cell `j`: 2 (sin²b − sin²a) = 2 sin(b − a) sin(b + a).
 fn theta_d_weight(j: usize) -> f64 {
     let edge = |j: usize| j as f64 / THETA_D_RES as f64 * FRAC_PI_2;
-    cos_diff(edge(j), edge(j + 1))
+    let (a, b) = (edge(j), edge(j + 1));
+    2.0 * (b - a).sin() * (b + a).sin()
 }
 
 /// The weight of a cell with θh index `i` and θd index `j` (the same for every
-/// φd index): its measure in (ωh, ωd) space, formula in the module docs.
+/// φd index): its exact measure in (ωi, ωv) space, formula in the module docs.
 #[must_use]
 pub fn cell_weight(i: usize, j: usize) -> f64 {
     TAU * theta_h_weight(i) * theta_d_weight(j) * (PI / PHI_D_RES as f64)
 }
 
-/// Trigonometry of the cell centres, per axis.
+/// Trigonometry of the cell positions, per axis.
 struct Grid {
     sin_h: Vec<f64>,
     cos_h: Vec<f64>,
@@ -182,15 +265,15 @@ struct Grid {
 }
 
 impl Grid {
-    fn new() -> Self {
+    fn new(cell: MerlCell) -> Self {
         let (sin_h, cos_h) = (0..THETA_H_RES)
-            .map(|i| cell_centre(i, 0, 0).theta_h.sin_cos())
+            .map(|i| cell_position(i, 0, 0, cell).theta_h.sin_cos())
             .unzip();
         let (sin_d, cos_d) = (0..THETA_D_RES)
-            .map(|j| cell_centre(0, j, 0).theta_d.sin_cos())
+            .map(|j| cell_position(0, j, 0, cell).theta_d.sin_cos())
             .unzip();
         let (sin_p, cos_p) = (0..PHI_D_RES)
-            .map(|k| cell_centre(0, 0, k).phi_d.sin_cos())
+            .map(|k| cell_position(0, 0, k, cell).phi_d.sin_cos())
             .unzip();
         Grid {
             sin_h,
@@ -204,8 +287,8 @@ impl Grid {
         }
     }
 
-    /// (ωi, ωv) of the centre of cell (i, j, k): the same arithmetic as
-    /// [`HalfDiff::to_dirs`] of [`cell_centre`] (R_z(0) is the identity), with
+    /// (ωi, ωv) of cell (i, j, k) at the grid's position: the same arithmetic
+    /// as [`HalfDiff::to_dirs`] of [`cell_position`] (R_z(0) is the identity), with
     /// the sines and cosines taken from tables.
     #[inline]
     fn dirs(&self, i: usize, j: usize, k: usize) -> (DVec3, DVec3) {
@@ -481,23 +564,34 @@ impl MerlTable {
         (0..CELLS).filter(|&n| !self.missing(n)).count()
     }
 
-    /// Tabulates `brdf` at the cell centres: channel c is evaluated at the
-    /// representative wavelength [`RGB_WAVELENGTHS_NM`]`[c]` (610, 550, 465 nm,
-    /// so an RGB material gives its r, g, b) and stored as value / [`SCALE`]`[c]`.
-    /// Cells whose centre has ωi or ωv on or below the horizon are stored as
-    /// [`MISSING`] in all channels, as in the MERL database.
+    /// Tabulates `brdf` at the cells' lower edges (the default position,
+    /// [`MerlCell::LowerEdge`]): [`Self::tabulate_at`] with that position.
+    ///
+    /// # Errors
+    /// As [`Self::tabulate_at`].
+    pub fn tabulate(brdf: &dyn Brdf) -> Result<Self> {
+        Self::tabulate_at(brdf, MerlCell::LowerEdge)
+    }
+
+    /// Tabulates `brdf` at the cell positions `cell`: channel c is evaluated
+    /// at the representative wavelength [`RGB_WAVELENGTHS_NM`]`[c]` (610, 550,
+    /// 465 nm, so an RGB material gives its r, g, b) and stored as value /
+    /// [`SCALE`]`[c]`. Cells whose position has ωi or ωv on or below the
+    /// horizon are stored as [`MISSING`] in all channels, as in the MERL
+    /// database. Read the table back with the same position
+    /// ([`Self::to_samples_with`], [`MerlBrdf::with_cell`]).
     ///
     /// # Errors
     /// [`Error::Data`] when the BRDF returns a negative or non-finite value.
-    pub fn tabulate(brdf: &dyn Brdf) -> Result<Self> {
-        let grid = Grid::new();
+    pub fn tabulate_at(brdf: &dyn Brdf, cell: MerlCell) -> Result<Self> {
+        let grid = Grid::new(cell);
         let rows = map_rows(|i| {
             let mut pairs = DirectionPairs::with_capacity(THETA_D_RES * PHI_D_RES);
             let mut at = Vec::with_capacity(THETA_D_RES * PHI_D_RES);
             for j in 0..THETA_D_RES {
                 for k in 0..PHI_D_RES {
                     let (wi, wv) = grid.dirs(i, j, k);
-                    if wi.z > 0.0 && wv.z > 0.0 {
+                    if wi.z > HORIZON_Z && wv.z > HORIZON_Z {
                         pairs.push(wi, wv);
                         at.push(j * PHI_D_RES + k);
                     }
@@ -510,7 +604,7 @@ impl MerlTable {
                 for (&v, &n) in out.iter().zip(&at) {
                     if !(v.is_finite() && v >= 0.0) {
                         return Err(Error::Data(format!(
-                            "cannot tabulate: the BRDF is {v} at a {} cell centre",
+                            "cannot tabulate: the BRDF is {v} at a {} cell position",
                             CHANNEL_NAMES[c]
                         )));
                     }
@@ -531,35 +625,51 @@ impl MerlTable {
         Ok(MerlTable { stored })
     }
 
-    /// The table as an RGB sample set: one row per cell that has all three
-    /// channels and whose centre has both ωi and ωv strictly above the horizon,
-    /// at the cell centre (module docs), valued stored · scale, weighted by
-    /// [`cell_weight`]. With `max_theta` (radians), cells with θi or θv greater
-    /// than it (cos θ < cos max_theta) are dropped too (Ngan et al. 2005 used
-    /// 80°). Rows are in MERL index order.
+    /// The table as an RGB sample set over both halves of the domain, cells
+    /// at their lower edges: [`Self::to_samples_with`] with
+    /// [`MerlCell::LowerEdge`].
+    ///
+    /// # Errors
+    /// As [`Self::to_samples_with`].
+    pub fn to_samples(&self, max_theta: Option<f64>) -> Result<SampleSet> {
+        self.to_samples_with(max_theta, MerlCell::LowerEdge)
+    }
+
+    /// The table as an RGB sample set covering the whole domain: for every
+    /// cell that has all three channels and whose position `cell` has both ωi
+    /// and ωv above the horizon (cos θ > [`HORIZON_Z`]), two rows — (ωi, ωv) and then
+    /// (ωv, ωi) — each valued stored · scale and weighted by the cell's
+    /// exact measure [`cell_weight`] (module docs: a MERL table is half the
+    /// domain by reciprocity). With `max_theta` (radians), cells with θi or θv
+    /// greater than it (cos θ < cos max_theta) are dropped too (Ngan et al.
+    /// 2005 used 80°). Cells are in MERL index order.
     ///
     /// # Errors
     /// None for a table built by this module; the `Result` is
     /// [`SampleSet::new`]'s validation.
-    pub fn to_samples(&self, max_theta: Option<f64>) -> Result<SampleSet> {
-        let grid = Grid::new();
+    pub fn to_samples_with(&self, max_theta: Option<f64>, cell: MerlCell) -> Result<SampleSet> {
+        let grid = Grid::new(cell);
         // The kept cells: present, above the horizon, within the cut-off.
         let min_z = match max_theta {
-            None => 0.0,
-            Some(t) if t >= FRAC_PI_2 => 0.0,
-            Some(t) if t >= 0.0 => t.cos(),
+            None => HORIZON_Z,
+            Some(t) if t >= FRAC_PI_2 => HORIZON_Z,
+            Some(t) if t >= 0.0 => t.cos().max(HORIZON_Z),
             Some(_) => f64::INFINITY, // negative or NaN: nothing is within it
         };
         let keep = |n: usize, wi: DVec3, wv: DVec3| {
-            !self.missing(n) && wi.z > 0.0 && wv.z > 0.0 && wi.z >= min_z && wv.z >= min_z
+            !self.missing(n)
+                && wi.z > HORIZON_Z
+                && wv.z > HORIZON_Z
+                && wi.z >= min_z
+                && wv.z >= min_z
         };
-        // Pass 1: how many cells each θh row keeps.
+        // Pass 1: how many rows (two per kept cell) each θh row gives.
         let counts = map_rows(|i| {
             let mut c = 0usize;
             for j in 0..THETA_D_RES {
                 for k in 0..PHI_D_RES {
                     let (wi, wv) = grid.dirs(i, j, k);
-                    c += usize::from(keep(merl_index(i, j, k), wi, wv));
+                    c += 2 * usize::from(keep(merl_index(i, j, k), wi, wv));
                 }
             }
             c
@@ -593,20 +703,19 @@ impl MerlTable {
                     }
                     let (ti, pi) = dir_to_spherical(wi);
                     let (tv, pv) = dir_to_spherical(wv);
-                    let row = [
-                        ti,
-                        pi,
-                        tv,
-                        pv,
+                    let rgb = [
                         self.stored[n] * SCALE[0],
                         self.stored[CELLS + n] * SCALE[1],
                         self.stored[2 * CELLS + n] * SCALE[2],
-                        w,
                     ];
-                    for (col, v) in out.iter_mut().zip(row) {
-                        col[m] = v;
+                    // The cell's own orientation, then the reciprocal one.
+                    for [a, b, c, d] in [[ti, pi, tv, pv], [tv, pv, ti, pi]] {
+                        let row = [a, b, c, d, rgb[0], rgb[1], rgb[2], w];
+                        for (col, v) in out.iter_mut().zip(row) {
+                            col[m] = v;
+                        }
+                        m += 1;
                     }
-                    m += 1;
                 }
             }
         };
@@ -628,16 +737,18 @@ impl MerlTable {
     }
 }
 
-/// How [`MerlBrdf`] reads between cell centres.
+/// How [`MerlBrdf`] reads between cell positions.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Interpolation {
     /// The value of the cell that contains (θh, θd, φd), by the MERL index
     /// formula (the database's own lookup).
     Nearest,
-    /// Trilinear interpolation between the 8 surrounding cell centres, in the
-    /// index coordinates x_h = sqrt(θh/(π/2))·90 − ½ (the non-uniform θh
-    /// axis), x_d = θd/(π/2)·90 − ½, x_φ = fold(φd)/π·180 − ½. θh and θd are
-    /// clamped to the first and last centres (constant beyond them); φd wraps
+    /// Trilinear interpolation between the 8 surrounding cell positions
+    /// ([`MerlCell`]: nodes at the lower edges by default, or the centres), in
+    /// the index coordinates x_h = sqrt(θh/(π/2))·90 − o (the non-uniform θh
+    /// axis), x_d = θd/(π/2)·90 − o, x_φ = fold(φd)/π·180 − o, with o = 0 for
+    /// lower edges and ½ for centres. θh and θd are clamped to the first and
+    /// last nodes (constant beyond them); φd wraps
     /// around (cell 179 neighbours cell 0, as φd = π is φd = 0 by
     /// reciprocity). Missing neighbours are left out and the remaining weights
     /// renormalised; with none left the value is 0.
@@ -648,21 +759,37 @@ pub enum Interpolation {
 /// A tabulated BRDF from a MERL table, implementing [`Brdf`]: RGB by the band
 /// mapping of λ ([`rgb_band`]: red for λ ≥ 580 nm, green 490–580, blue below).
 /// A direction on or below the horizon gives 0; so does a missing cell
-/// (nearest lookup).
+/// (nearest lookup). The cell position ([`MerlCell`], lower edges by default)
+/// places the trilinear nodes; the nearest lookup is the database's own index
+/// formula, the same for both positions.
 #[derive(Debug, Clone)]
 pub struct MerlBrdf {
     table: MerlTable,
     interpolation: Interpolation,
+    cell: MerlCell,
 }
 
 impl MerlBrdf {
-    /// A tabulated BRDF over `table`.
+    /// A tabulated BRDF over `table`, cells at their lower edges.
     #[must_use]
     pub fn new(table: MerlTable, interpolation: Interpolation) -> Self {
+        Self::with_cell(table, interpolation, MerlCell::LowerEdge)
+    }
+
+    /// A tabulated BRDF over `table` with cells at position `cell`.
+    #[must_use]
+    pub fn with_cell(table: MerlTable, interpolation: Interpolation, cell: MerlCell) -> Self {
         MerlBrdf {
             table,
             interpolation,
+            cell,
         }
+    }
+
+    /// The cell position of the trilinear nodes.
+    #[must_use]
+    pub fn cell(&self) -> MerlCell {
+        self.cell
     }
 
     /// The table.
@@ -704,14 +831,15 @@ impl MerlBrdf {
                     let i0 = (x as usize).min(n - 2);
                     (i0, x - i0 as f64)
                 };
+                let o = self.cell.offset();
                 let xh = if theta_h > 0.0 {
-                    (theta_h / FRAC_PI_2).sqrt() * THETA_H_RES as f64 - 0.5
+                    (theta_h / FRAC_PI_2).sqrt() * THETA_H_RES as f64 - o
                 } else {
                     0.0
                 };
                 let (i0, fh) = axis(xh, THETA_H_RES);
-                let (j0, fd) = axis(theta_d / FRAC_PI_2 * THETA_D_RES as f64 - 0.5, THETA_D_RES);
-                let xp = fold_phi_d(phi_d) / PI * PHI_D_RES as f64 - 0.5;
+                let (j0, fd) = axis(theta_d / FRAC_PI_2 * THETA_D_RES as f64 - o, THETA_D_RES);
+                let xp = fold_phi_d(phi_d) / PI * PHI_D_RES as f64 - o;
                 let xp = if xp.is_finite() { xp } else { 0.0 };
                 let fl = xp.floor();
                 let fp = xp - fl;
@@ -775,29 +903,31 @@ mod tests {
     #[test]
     fn grid_dirs_are_to_dirs() {
         // Bit for bit, for every cell.
-        let g = Grid::new();
-        for i in 0..THETA_H_RES {
-            for j in 0..THETA_D_RES {
-                for k in 0..PHI_D_RES {
-                    assert_eq!(
-                        g.dirs(i, j, k),
-                        cell_centre(i, j, k).to_dirs(),
-                        "{i} {j} {k}"
-                    );
+        for cell in [MerlCell::LowerEdge, MerlCell::Centre] {
+            let g = Grid::new(cell);
+            for i in 0..THETA_H_RES {
+                for j in 0..THETA_D_RES {
+                    for k in 0..PHI_D_RES {
+                        assert_eq!(
+                            g.dirs(i, j, k),
+                            cell_position(i, j, k, cell).to_dirs(),
+                            "{i} {j} {k}"
+                        );
+                    }
                 }
             }
         }
     }
 
     #[test]
-    fn weights_sum_to_two_pi_squared() {
+    fn weights_sum_to_four_pi_squared() {
         let mut s = 0.0;
         for i in 0..THETA_H_RES {
             for j in 0..THETA_D_RES {
                 s += cell_weight(i, j) * PHI_D_RES as f64;
             }
         }
-        assert!((s - 2.0 * PI * PI).abs() < 1e-10, "{s}");
+        assert!((s - 4.0 * PI * PI).abs() < 1e-10, "{s}");
     }
 
     #[test]

@@ -55,12 +55,15 @@ impl Format {
 /// The OpenEXR magic number 0x762f3101, as its little-endian file bytes.
 pub const EXR_MAGIC: [u8; 4] = [0x76, 0x2f, 0x31, 0x01];
 
-/// Options of [`load_samples`].
+/// Options of [`load_samples`] and [`load_brdf_with`].
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct LoadOptions {
     /// Drop samples with θi or θv greater than this (radians); Ngan et al.
     /// (2005) used 80°.
     pub max_theta: Option<f64>,
+    /// Where a MERL (or MERL-layout EXR) cell stands: its lower edge (the
+    /// default, DESIGN §6) or its centre.
+    pub merl_cell: merl::MerlCell,
 }
 
 /// The format of a file from its first bytes `head` and its name, in this
@@ -162,10 +165,12 @@ pub fn load_samples(path: &Path, opts: &LoadOptions) -> Result<SampleSet> {
         None => s,
     };
     match format_of(path)? {
-        Format::Merl => merl::MerlTable::read(path)?.to_samples(opts.max_theta),
+        Format::Merl => {
+            merl::MerlTable::read(path)?.to_samples_with(opts.max_theta, opts.merl_cell)
+        }
         Format::Astm => Ok(cut(astm::read(path)?.samples)),
         Format::Csv => Ok(cut(csv::read(path)?)),
-        Format::Exr => load_exr_table(path)?.to_samples(opts.max_theta),
+        Format::Exr => load_exr_table(path)?.to_samples_with(opts.max_theta, opts.merl_cell),
     }
 }
 
@@ -190,6 +195,16 @@ fn load_exr_table(path: &Path) -> Result<merl::MerlTable> {
 /// # Errors
 /// As [`load_samples`].
 pub fn load_brdf(path: &Path) -> Result<Box<dyn Brdf>> {
+    load_brdf_with(path, &LoadOptions::default())
+}
+
+/// [`load_brdf`] with options: `opts.merl_cell` places a MERL table's
+/// trilinear nodes; `opts.max_theta` is not used (a BRDF is evaluated where it
+/// is asked).
+///
+/// # Errors
+/// As [`load_samples`].
+pub fn load_brdf_with(path: &Path, opts: &LoadOptions) -> Result<Box<dyn Brdf>> {
     let table = match format_of(path)? {
         Format::Merl => merl::MerlTable::read(path)?,
         Format::Exr => load_exr_table(path)?,
@@ -201,9 +216,10 @@ pub fn load_brdf(path: &Path) -> Result<Box<dyn Brdf>> {
             return Ok(Box::new(b));
         }
     };
-    Ok(Box::new(merl::MerlBrdf::new(
+    Ok(Box::new(merl::MerlBrdf::with_cell(
         table,
         merl::Interpolation::Trilinear,
+        opts.merl_cell,
     )))
 }
 
