@@ -131,6 +131,7 @@ fn tabulated(
 ) -> anyhow::Result<Option<(Box<dyn Brdf>, String)>> {
     let note = match format_of(file)? {
         Format::Merl | Format::Exr => "trilinear interpolation in the measured MERL table",
+        Format::Rgl => "the RGL table evaluated as Mitsuba 3's measured plugin does",
         Format::Astm if samples <= MAX_NEAREST_SAMPLES => {
             "the nearest measured sample (blocky where the table is sparse)"
         }

@@ -1,7 +1,11 @@
-//! `brdfkit eval`: a model evaluated at the direction pairs of a CSV file.
+//! `brdfkit eval`: a model, or a tabulated table, evaluated at the direction
+//! pairs of a CSV file.
 
 use anyhow::Context;
-use brdfkit::measured::{format_number, queries};
+use brdfkit::measured::merl::MerlCell;
+use brdfkit::measured::{
+    format_number, format_of, load_brdf_with, queries, rgl, Format, LoadOptions,
+};
 use brdfkit::spectrum::RGB_WAVELENGTHS_NM;
 use brdfkit::{Brdf, Material};
 use std::io::Write;
@@ -14,6 +18,13 @@ Examples:
   brdfkit eval --model phong --params rho_d=0.3,rho_s=0.5,f=50 queries.csv
   brdfkit eval --model cook-torrance \\
       --params rho_d=0,rho_s=1,m=0.2,d=ggx,g=smith,fresnel=conductor,eta=0.2,k=3 queries.csv
+  brdfkit eval --data blue-metallic-paint.binary queries.csv
+  brdfkit eval --data acrylic.bsdf queries.csv
+
+--data evaluates a tabulated table (MERL .binary, RGL .bsdf, UTIA, EXR) as the
+library's tabulated Brdf does (MERL: trilinear; RGL: Mitsuba 3's measured
+plugin divided by cos θv; UTIA: bilinear in each angle), with the same output
+columns: r, g, b for an RGB table, value for a spectral one (at lambda_nm).
 
 QUERIES.csv has a header with theta_i, phi_i, theta_v, phi_v in radians (or the
 same names with _deg), optionally lambda_nm; other columns are copied through.
@@ -26,8 +37,14 @@ options lobe=mirror|halfway, norm=energy|none, d=beckmann|ggx,
 g=vcavity|smith|smith-correlated, fresnel=schlick|dielectric|conductor.")]
 pub struct Args {
     /// Model: lambert, phong or cook-torrance.
-    #[arg(long)]
-    model: String,
+    #[arg(long, required_unless_present = "data", conflicts_with = "data")]
+    model: Option<String>,
+    /// A tabulated table to evaluate instead of a model.
+    #[arg(long, value_name = "TABLE")]
+    data: Option<PathBuf>,
+    /// Where a MERL cell stands (with --data): lower (default) or centre.
+    #[arg(long, value_name = "lower|centre", default_value = "lower", value_parser = super::parse_merl_cell)]
+    merl_cell: MerlCell,
     /// Parameters and options, `k=v,k=v`.
     #[arg(long, default_value = "")]
     params: String,
@@ -35,14 +52,40 @@ pub struct Args {
     queries: PathBuf,
 }
 
+/// The BRDF to evaluate and whether it is RGB.
+fn target(args: &Args) -> anyhow::Result<(Box<dyn Brdf>, bool)> {
+    if let Some(path) = &args.data {
+        let rgb = match format_of(path)? {
+            Format::Rgl => matches!(rgl::RglTable::read(path)?.colour(), rgl::RglColour::Rgb),
+            Format::Astm | Format::Csv => anyhow::bail!(
+                "{}: --data takes a tabulated table (MERL .binary, RGL .bsdf, UTIA, EXR), \
+                 not a sample list",
+                path.display()
+            ),
+            _ => true,
+        };
+        let opts = LoadOptions {
+            merl_cell: args.merl_cell,
+            ..LoadOptions::default()
+        };
+        let b =
+            load_brdf_with(path, &opts).with_context(|| format!("reading {}", path.display()))?;
+        return Ok((b, rgb));
+    }
+    let model = args.model.as_deref().unwrap_or_default();
+    let material =
+        Material::from_args(model, &args.params).with_context(|| format!("model {model}"))?;
+    let rgb = material.is_rgb();
+    Ok((Box::new(material), rgb))
+}
+
 /// Runs `brdfkit eval`.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let material = Material::from_args(&args.model, &args.params)
-        .with_context(|| format!("model {}", args.model))?;
+    let (material, is_rgb) = target(&args)?;
     let q = queries::read(&args.queries)?;
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());
-    let rgb = material.is_rgb() && q.lambda_nm.is_none();
+    let rgb = is_rgb && q.lambda_nm.is_none();
     writeln!(out, "{},{}", q.header, if rgb { "r,g,b" } else { "value" })?;
     for k in 0..q.lines.len() {
         let at = |l: f64| material.eval(l, q.phi_i[k], q.theta_i[k], q.phi_v[k], q.theta_v[k]);

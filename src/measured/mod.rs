@@ -6,6 +6,7 @@
 //! | ASTM E1392 text (Cornell/Kodak gonioreflectometer) | [`astm`] | spectral (or mono/RGB) [`SampleSet`] |
 //! | CSV (DESIGN §6) | [`csv`] | mono, RGB or spectral [`SampleSet`] |
 //! | OpenEXR, MERL layout (feature `exr`) | `exr` | [`merl::MerlTable`] |
+//! | RGL `.bsdf` (Dupuy & Jakob 2018; Mitsuba 3 tensor file) | [`rgl`] | [`rgl::RglTable`] → RGB or spectral [`SampleSet`], [`Brdf`] |
 //!
 //! [`load_samples`] and [`load_brdf`] pick the format by content and
 //! extension ([`detect_format`]).
@@ -17,6 +18,7 @@ pub mod exr;
 pub mod merl;
 pub mod nearest;
 pub mod queries;
+pub mod rgl;
 pub mod samples;
 mod text;
 
@@ -37,6 +39,8 @@ pub enum Format {
     Csv,
     /// OpenEXR, MERL layout.
     Exr,
+    /// RGL `.bsdf` (Mitsuba 3 tensor file).
+    Rgl,
 }
 
 impl Format {
@@ -48,6 +52,7 @@ impl Format {
             Format::Astm => "astm",
             Format::Csv => "csv",
             Format::Exr => "exr",
+            Format::Rgl => "rgl",
         }
     }
 }
@@ -68,10 +73,11 @@ pub struct LoadOptions {
 
 /// The format of a file from its first bytes `head` and its name, in this
 /// order:
-/// 1. content magic: the EXR magic 0x762f3101 → EXR; the MERL dims
+/// 1. content magic: the EXR magic 0x762f3101 → EXR; `tensor_file\0` →
+///    RGL; the MERL dims
 ///    (90, 90, 180) as three little-endian `i32` → MERL;
 /// 2. the extension (case-insensitive): `.binary` → MERL, `.astm` → ASTM,
-///    `.csv` → CSV, `.exr` → EXR (so a broken `.binary` file gets the MERL
+///    `.csv` → CSV, `.exr` → EXR, `.bsdf` → RGL (so a broken `.binary` file gets the MERL
 ///    reader's error);
 /// 3. text sniffing of the first non-blank line: a header name list with a
 ///    comma and without spaces inside names (`theta_i,phi_i,…`) → CSV; a
@@ -83,6 +89,9 @@ pub struct LoadOptions {
 pub fn detect_format(path: &Path, head: &[u8]) -> Option<Format> {
     if head.starts_with(&EXR_MAGIC) {
         return Some(Format::Exr);
+    }
+    if head.starts_with(rgl::MAGIC) {
+        return Some(Format::Rgl);
     }
     let merl_dims: Vec<u8> = [90i32, 90, 180]
         .iter()
@@ -100,6 +109,7 @@ pub fn detect_format(path: &Path, head: &[u8]) -> Option<Format> {
         Some("astm") => return Some(Format::Astm),
         Some("csv") => return Some(Format::Csv),
         Some("exr") => return Some(Format::Exr),
+        Some("bsdf") => return Some(Format::Rgl),
         _ => {}
     }
     let text = String::from_utf8_lossy(head);
@@ -144,8 +154,8 @@ pub fn format_of(path: &Path) -> Result<Format> {
         Error::parse(
             path,
             Position::Byte(0),
-            "unrecognised format: not MERL .binary, ASTM E1392 text, CSV or OpenEXR \
-             (name the file .binary, .astm, .csv or .exr to choose)",
+            "unrecognised format: not MERL .binary, ASTM E1392 text, CSV, OpenEXR or RGL \
+             .bsdf (name the file .binary, .astm, .csv, .exr or .bsdf to choose)",
         )
     })
 }
@@ -171,6 +181,7 @@ pub fn load_samples(path: &Path, opts: &LoadOptions) -> Result<SampleSet> {
         Format::Astm => Ok(cut(astm::read(path)?.samples)),
         Format::Csv => Ok(cut(csv::read(path)?)),
         Format::Exr => load_exr_table(path)?.to_samples_with(opts.max_theta, opts.merl_cell),
+        Format::Rgl => Ok(cut(rgl::RglTable::read(path)?.to_samples()?)),
     }
 }
 
@@ -208,6 +219,7 @@ pub fn load_brdf_with(path: &Path, opts: &LoadOptions) -> Result<Box<dyn Brdf>> 
     let table = match format_of(path)? {
         Format::Merl => merl::MerlTable::read(path)?,
         Format::Exr => load_exr_table(path)?,
+        Format::Rgl => return Ok(Box::new(rgl::RglTable::read(path)?)),
         Format::Astm | Format::Csv => {
             let s = load_samples(path, &LoadOptions::default())?;
             // Both readers reject tables without rows.
