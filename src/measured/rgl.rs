@@ -344,22 +344,13 @@ impl TensorFile {
     }
 }
 
-/// A field's values as f64: f32 (or f64) data, checked finite.
+/// A field's values as f64: f32 data (as Mitsuba requires), checked finite.
 fn floats(f: &Field, path: &Path) -> Result<Vec<f64>> {
     let vals: Vec<f64> = match f.dtype {
         Dtype::F32 => f
             .data
             .chunks_exact(4)
             .map(|b| f64::from(f32::from_le_bytes([b[0], b[1], b[2], b[3]])))
-            .collect(),
-        Dtype::F64 => f
-            .data
-            .chunks_exact(8)
-            .map(|b| {
-                let mut a = [0u8; 8];
-                a.copy_from_slice(b);
-                f64::from_le_bytes(a)
-            })
             .collect(),
         d => {
             return Err(err(
