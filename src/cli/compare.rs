@@ -63,6 +63,9 @@ pub struct Args {
     /// Error metric: l2, cosine, log or relative.
     #[arg(long, default_value = "l2")]
     metric: String,
+    /// Where a MERL cell stands: `lower` (its lower edge, the default) or `centre`.
+    #[arg(long, value_name = "lower|centre", default_value = "lower", value_parser = super::parse_merl_cell)]
+    merl_cell: brdfkit::measured::merl::MerlCell,
     /// Drop samples with θi or θv beyond this many degrees.
     #[arg(long, value_name = "DEG")]
     max_theta: Option<f64>,
@@ -135,16 +138,18 @@ fn tabulated(
     bytes: &[u8],
     file: &Path,
     samples: usize,
+    opts: &LoadOptions,
 ) -> anyhow::Result<Option<(Box<dyn Brdf>, String)>> {
     let note = match format_of_bytes(bytes, file)? {
         Format::Merl | Format::Exr => "trilinear interpolation in the measured MERL table",
+        Format::Rgl => "the RGL table evaluated as Mitsuba 3's measured plugin does",
         Format::Astm if samples <= MAX_NEAREST_SAMPLES => {
             "the nearest measured sample (blocky where the table is sparse)"
         }
         Format::Astm | Format::Csv => return Ok(None),
     };
     // The reader's errors name the file.
-    let brdf = load_brdf_from_bytes(bytes, file)?;
+    let brdf = load_brdf_from_bytes(bytes, file, opts)?;
     Ok(Some((brdf, note.to_string())))
 }
 
@@ -262,9 +267,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let shown = display_path(&file);
     let progress = Progress { quiet: args.quiet };
 
+    let load = LoadOptions {
+        max_theta,
+        merl_cell: args.merl_cell,
+    };
     let pb = progress.spinner(format!("reading {}", shown.display()));
     // The readers' errors name the file: no context that repeats it.
-    let samples = load_samples_from_bytes(&bytes, &file, &LoadOptions { max_theta })
+    let samples = load_samples_from_bytes(&bytes, &file, &load)
         .map_err(anyhow::Error::from)
         .and_then(|s| match max_theta {
             Some(_) if s.is_empty() => {
@@ -283,7 +292,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             return Err(e);
         }
     };
-    let table = tabulated(&bytes, &file, samples.len());
+    let table = tabulated(&bytes, &file, samples.len(), &load);
     drop(bytes);
     pb.finish_and_clear();
     let table = table?;

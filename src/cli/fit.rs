@@ -31,6 +31,9 @@ pub struct Args {
     /// Error metric: l2, cosine, log or relative.
     #[arg(long, default_value = "l2")]
     metric: String,
+    /// Where a MERL cell stands: `lower` (its lower edge, the default) or `centre`.
+    #[arg(long, value_name = "lower|centre", default_value = "lower", value_parser = super::parse_merl_cell)]
+    merl_cell: brdfkit::measured::merl::MerlCell,
     /// Drop samples with θi or θv beyond this many degrees.
     #[arg(long)]
     max_theta: Option<f64>,
@@ -70,7 +73,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         d => d.map(f64::to_radians),
     };
     // The readers' errors name the file: no context that repeats it.
-    let samples = load_samples(&args.file, &LoadOptions { max_theta })?;
+    let samples = load_samples(
+        &args.file,
+        &LoadOptions {
+            max_theta,
+            merl_cell: args.merl_cell,
+        },
+    )?;
     if let (Some(d), true) = (args.max_theta, samples.is_empty()) {
         anyhow::bail!(
             "{}: --max-theta {d} drops every sample (none has both θi and θv ≤ {d}°)",

@@ -6,6 +6,7 @@
 //! | ASTM E1392 text (Cornell/Kodak gonioreflectometer) | [`astm`] | spectral (or mono/RGB) [`SampleSet`] |
 //! | CSV (DESIGN §6) | [`csv`] | mono, RGB or spectral [`SampleSet`] |
 //! | OpenEXR, MERL layout (feature `exr`) | `exr` | [`merl::MerlTable`] |
+//! | RGL `.bsdf` (Dupuy & Jakob 2018; Mitsuba 3 tensor file) | [`rgl`] | [`rgl::RglTable`] → RGB or spectral [`SampleSet`], [`Brdf`] |
 //!
 //! [`load_samples`] and [`load_brdf`] pick the format by content and
 //! extension ([`detect_format`]). They read their input once, into memory,
@@ -19,6 +20,7 @@ pub mod exr;
 pub mod merl;
 pub mod nearest;
 pub mod queries;
+pub mod rgl;
 pub mod samples;
 pub(crate) mod text;
 
@@ -39,6 +41,8 @@ pub enum Format {
     Csv,
     /// OpenEXR, MERL layout.
     Exr,
+    /// RGL `.bsdf` (Mitsuba 3 tensor file).
+    Rgl,
 }
 
 impl Format {
@@ -50,6 +54,7 @@ impl Format {
             Format::Astm => "astm",
             Format::Csv => "csv",
             Format::Exr => "exr",
+            Format::Rgl => "rgl",
         }
     }
 }
@@ -57,22 +62,25 @@ impl Format {
 /// The OpenEXR magic number 0x762f3101, as its little-endian file bytes.
 pub const EXR_MAGIC: [u8; 4] = [0x76, 0x2f, 0x31, 0x01];
 
-/// Options of [`load_samples`].
+/// Options of [`load_samples`] and [`load_brdf_with`].
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct LoadOptions {
     /// Drop samples with θi or θv greater than this (radians); Ngan et al.
     /// (2005) used 80°.
     pub max_theta: Option<f64>,
+    /// Where a MERL (or MERL-layout EXR) cell stands: its lower edge (the
+    /// default, DESIGN §6) or its centre.
+    pub merl_cell: merl::MerlCell,
 }
 
 /// The format of a file from its first bytes `head` and its name, in this
 /// order:
-/// 1. content: the EXR magic 0x762f3101 → EXR; the MERL dims
-///    (90, 90, 180) as three little-endian `i32` → MERL; an ASTM E1392
-///    header (a `NUM_POINTS n` and a `VARS …` line among the first lines,
-///    before any data) → ASTM, whatever the extension;
+/// 1. content: the EXR magic 0x762f3101 → EXR; `tensor_file\0` → RGL; the
+///    MERL dims (90, 90, 180) as three little-endian `i32` → MERL; an ASTM
+///    E1392 header (a `NUM_POINTS n` and a `VARS …` line among the first
+///    lines, before any data) → ASTM, whatever the extension;
 /// 2. the extension (case-insensitive): `.binary` → MERL, `.astm` → ASTM,
-///    `.csv` → CSV, `.exr` → EXR (so a broken `.binary` file gets the MERL
+///    `.csv` → CSV, `.exr` → EXR, `.bsdf` → RGL (so a broken `.binary` file gets the MERL
 ///    reader's error);
 /// 3. text sniffing of the first non-blank line: a header name list with a
 ///    comma and without spaces inside names (`theta_i,phi_i,…`) → CSV; a
@@ -84,6 +92,9 @@ pub struct LoadOptions {
 pub fn detect_format(path: &Path, head: &[u8]) -> Option<Format> {
     if head.starts_with(&EXR_MAGIC) {
         return Some(Format::Exr);
+    }
+    if head.starts_with(rgl::MAGIC) {
+        return Some(Format::Rgl);
     }
     let merl_dims: Vec<u8> = [90i32, 90, 180]
         .iter()
@@ -104,6 +115,7 @@ pub fn detect_format(path: &Path, head: &[u8]) -> Option<Format> {
         Some("astm") => return Some(Format::Astm),
         Some("csv") => return Some(Format::Csv),
         Some("exr") => return Some(Format::Exr),
+        Some("bsdf") => return Some(Format::Rgl),
         _ => {}
     }
     let text = String::from_utf8_lossy(head);
@@ -207,8 +219,8 @@ pub fn format_of_bytes(bytes: &[u8], path: &Path) -> Result<Format> {
         Error::parse(
             path,
             Position::Byte(0),
-            "unrecognised format: not MERL .binary, ASTM E1392 text, CSV or OpenEXR \
-             (name the file .binary, .astm, .csv or .exr to choose)",
+            "unrecognised format: not MERL .binary, ASTM E1392 text, CSV, OpenEXR or RGL \
+             .bsdf (name the file .binary, .astm, .csv, .exr or .bsdf to choose)",
         )
     })
 }
@@ -248,10 +260,12 @@ pub fn load_samples_from_bytes(bytes: &[u8], path: &Path, opts: &LoadOptions) ->
     };
     let name = display_path(path);
     match format_of_bytes(bytes, &name)? {
-        Format::Merl => merl::MerlTable::from_bytes(bytes, &name)?.to_samples(opts.max_theta),
+        Format::Merl => merl::MerlTable::from_bytes(bytes, &name)?
+            .to_samples_with(opts.max_theta, opts.merl_cell),
         Format::Astm => Ok(cut(astm::parse(bytes, &name)?.samples)),
         Format::Csv => Ok(cut(csv::parse(bytes, &name)?)),
-        Format::Exr => exr_from_disk(path)?.to_samples(opts.max_theta),
+        Format::Exr => exr_from_disk(path)?.to_samples_with(opts.max_theta, opts.merl_cell),
+        Format::Rgl => Ok(cut(rgl::RglTable::from_bytes(bytes, &name)?.to_samples()?)),
     }
 }
 
@@ -289,20 +303,31 @@ fn load_exr_table(path: &Path) -> Result<merl::MerlTable> {
 /// # Errors
 /// As [`load_samples`].
 pub fn load_brdf(path: &Path) -> Result<Box<dyn Brdf>> {
-    let bytes = read_input(path)?;
-    load_brdf_from_bytes(&bytes, path)
+    load_brdf_with(path, &LoadOptions::default())
 }
 
-/// [`load_brdf`] on the bytes of an input already in memory (as
+/// [`load_brdf`] with options: `opts.merl_cell` places a MERL table's
+/// trilinear nodes; `opts.max_theta` is not used (a BRDF is evaluated where it
+/// is asked).
+///
+/// # Errors
+/// As [`load_samples`].
+pub fn load_brdf_with(path: &Path, opts: &LoadOptions) -> Result<Box<dyn Brdf>> {
+    let bytes = read_input(path)?;
+    load_brdf_from_bytes(&bytes, path, opts)
+}
+
+/// [`load_brdf_with`] on the bytes of an input already in memory (as
 /// [`load_samples_from_bytes`]).
 ///
 /// # Errors
 /// As [`load_samples_from_bytes`].
-pub fn load_brdf_from_bytes(bytes: &[u8], path: &Path) -> Result<Box<dyn Brdf>> {
+pub fn load_brdf_from_bytes(bytes: &[u8], path: &Path, opts: &LoadOptions) -> Result<Box<dyn Brdf>> {
     let name = display_path(path);
     let table = match format_of_bytes(bytes, &name)? {
         Format::Merl => merl::MerlTable::from_bytes(bytes, &name)?,
         Format::Exr => exr_from_disk(path)?,
+        Format::Rgl => return Ok(Box::new(rgl::RglTable::from_bytes(bytes, &name)?)),
         Format::Astm | Format::Csv => {
             let s = load_samples_from_bytes(bytes, path, &LoadOptions::default())?;
             // Both readers reject tables without rows.
@@ -311,9 +336,10 @@ pub fn load_brdf_from_bytes(bytes: &[u8], path: &Path) -> Result<Box<dyn Brdf>> 
             return Ok(Box::new(b));
         }
     };
-    Ok(Box::new(merl::MerlBrdf::new(
+    Ok(Box::new(merl::MerlBrdf::with_cell(
         table,
         merl::Interpolation::Trilinear,
+        opts.merl_cell,
     )))
 }
 
