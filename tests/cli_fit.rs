@@ -208,9 +208,25 @@ fn errors_exit_with_a_message_and_no_panic() {
             "magic",
         ),
         (
+            // a bad value on the command line is a usage error (DESIGN §8)
             vec!["fit", &csv, "--model", "phong", "--fix", "q=1"],
-            1,
+            2,
             "q",
+        ),
+        (
+            vec!["fit", &csv, "--model", "phong", "--fix", "f=0"],
+            2,
+            "`f`",
+        ),
+        (
+            vec!["fit", &csv, "--model", "cook-torrance", "--fix", "eta=1.5"],
+            2,
+            "not used by fresnel=schlick",
+        ),
+        (
+            vec!["compare", &csv, "--fix", "rho_D=0.3", "-o", "never"],
+            2,
+            "rho_D",
         ),
         (
             vec!["fit", &csv, "--model", "phong", "--max-theta", "120"],

@@ -239,6 +239,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .map_err(usage)?,
         ..FitConfig::default()
     };
+    for &m in &unique {
+        let c = FitConfig {
+            fixed: config.fixed.restricted(m.params()),
+            ..config.clone()
+        };
+        brdfkit::fit::validate(m, &c).map_err(usage)?;
+    }
     let max_theta = match args.max_theta {
         Some(d) if !(d > 0.0 && d <= 90.0) => {
             return Err(usage(format!("--max-theta {d} is not in (0, 90] degrees")))

@@ -66,6 +66,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         lobes: usize::from(args.lobes),
         ..FitConfig::default()
     };
+    brdfkit::fit::validate(model, &config).map_err(usage)?;
     let max_theta = match args.max_theta {
         Some(d) if !(d > 0.0 && d <= 90.0) => {
             return Err(usage(format!("--max-theta {d} is not in (0, 90] degrees")))

@@ -36,7 +36,7 @@ mod trace;
 
 pub use metric::Metric;
 pub use report::{ChannelsJson, FitErrors, FitReport, ParamValue};
-pub use solve::{errors, fit, fit_model, FitConfig, SolverKind};
+pub use solve::{errors, fit, fit_model, validate, FitConfig, SolverKind};
 
 use crate::models::ModelKind;
 use crate::{Result, SampleSet};

@@ -168,6 +168,36 @@ pub fn fit(samples: &SampleSet, model: ModelKind, config: &FitConfig) -> Result<
     model.visit(Run(samples, config))
 }
 
+/// Checks `config` for `model` without fitting: every fixed name is the
+/// model's, the options and constants make a model the fitter supports, the
+/// lobe count and search ranges are valid. The command line calls it before
+/// reading a file, so that a bad value given there is a usage error.
+pub fn validate(model: ModelKind, config: &FitConfig) -> Result<()> {
+    struct Check<'a>(&'a FitConfig);
+    impl ModelVisitor for Check<'_> {
+        type Output = Result<()>;
+        fn visit<M: FitModel + Into<Material>>(self) -> Result<()> {
+            let c = self.0;
+            c.fixed.check_known(M::NAME, M::PARAMS)?;
+            check_lobes(c.lobes)?;
+            M::candidates(&c.fixed)?;
+            shape_space::<M>(c, c.lobes.min(MAX_LOBES)).map(|_| ())
+        }
+    }
+    model.visit(Check(config))
+}
+
+fn check_lobes(lobes: usize) -> Result<()> {
+    if (1..=MAX_LOBES).contains(&lobes) {
+        Ok(())
+    } else {
+        Err(Error::param(
+            "lobes",
+            format!("{lobes} is not in 1..={MAX_LOBES}"),
+        ))
+    }
+}
+
 /// [`fit`] for the model type `M`.
 pub fn fit_model<M: FitModel + Into<Material>>(
     samples: &SampleSet,
@@ -188,12 +218,7 @@ pub(crate) fn fit_steps<M: FitModel + Into<Material>>(
         return Err(Error::Data("the sample table is empty".into()));
     }
     config.fixed.check_known(M::NAME, M::PARAMS)?;
-    if !(1..=MAX_LOBES).contains(&config.lobes) {
-        return Err(Error::param(
-            "lobes",
-            format!("{} is not in 1..={MAX_LOBES}", config.lobes),
-        ));
-    }
+    check_lobes(config.lobes)?;
     let mut notes = Vec::new();
     let candidates = M::candidates(&config.fixed)?;
     let opts = if candidates.len() > 1 {

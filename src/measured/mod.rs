@@ -322,7 +322,11 @@ pub fn load_brdf_with(path: &Path, opts: &LoadOptions) -> Result<Box<dyn Brdf>> 
 ///
 /// # Errors
 /// As [`load_samples_from_bytes`].
-pub fn load_brdf_from_bytes(bytes: &[u8], path: &Path, opts: &LoadOptions) -> Result<Box<dyn Brdf>> {
+pub fn load_brdf_from_bytes(
+    bytes: &[u8],
+    path: &Path,
+    opts: &LoadOptions,
+) -> Result<Box<dyn Brdf>> {
     let name = display_path(path);
     let table = match format_of_bytes(bytes, &name)? {
         Format::Merl => merl::MerlTable::from_bytes(bytes, &name)?,
