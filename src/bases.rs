@@ -463,8 +463,8 @@ pub trait FitModel: Brdf + Clone + Sized + 'static {
     /// Typed options and constants fixed for a fit (lobe, norm; d, g and the
     /// Fresnel term with its η, k).
     type Options: Clone + std::fmt::Debug + PartialEq + Send + Sync;
-    /// Per-pair geometry, computed once per table. Its `Default` is the
-    /// geometry of a pair the lobe cannot reach (below the horizon).
+    /// Per-pair geometry, computed once per table. Its `Default` fills the
+    /// pairs below the horizon, where the fitter never calls the lobe.
     type Geom: Copy + Default + Send + Sync;
     /// Per-shape constants, computed once per shape value.
     type Prepared: Copy + Send + Sync;

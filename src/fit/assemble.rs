@@ -20,6 +20,10 @@ pub(crate) struct Fitted<'a, M: FitModel> {
     pub free: &'a Free,
     /// The fixed mix per channel, when it was fixed.
     pub mix_fixed: Option<&'a [f64]>,
+    /// JᵀWJ of the final point (the polish's layout).
+    pub jtj: &'a nalgebra::DMatrix<f64>,
+    /// Per lobe, the samples where the lobe is above 10⁻³ of its peak.
+    pub support: Vec<usize>,
 }
 
 /// The assembled parts of a report.
@@ -118,8 +122,123 @@ pub(crate) fn assemble<M: FitModel + Into<Material>>(f: &Fitted<'_, M>) -> Resul
         .iter()
         .map(|(k, v)| (k.clone(), report_value(v, ch)))
         .collect();
-    let std_errors = std_errors::<M>(f, &shape);
+    let mut std_errors = std_errors::<M>(f, &shape);
+    for (name, why) in unidentified::<M>(f) {
+        std_errors.remove(&name);
+        if !undetermined.contains(&name) {
+            notes.push(format!("{name} undetermined: {why}"));
+            undetermined.push(name);
+        }
+    }
     Ok((material, params, std_errors, undetermined, notes))
+}
+
+/// The layout's names: ρd, each lobe's ρs, the shape axes, the mix (as
+/// [`Index`] orders them), with the channel of per-channel entries.
+fn layout_names<M: FitModel>(f: &Fitted<'_, M>) -> Vec<String> {
+    let nc = f.channels.len();
+    let lobes = f.x.rho_s.len();
+    let mut v: Vec<String> = (0..nc).map(|_| "rho_d".to_string()).collect();
+    for l in 0..lobes {
+        v.extend((0..nc).map(|_| lobe_name("rho_s", l)));
+    }
+    for a in &f.free.space.axes {
+        v.push(lobe_name(a.spec.name, a.lobe));
+    }
+    v.push(mix_spec(M::PARAMS).map_or("mix", |s| s.name).to_string());
+    v
+}
+
+/// The free parameters the data cannot fix, with the reason: no sample
+/// depends on it (a zero column of J), it is confounded with others (a
+/// near-zero eigenvalue, below 10⁻¹⁰ of the largest, of JᵀWJ scaled to unit
+/// diagonal), or its lobe is above 10⁻³ of its peak at fewer samples than
+/// the lobe has parameters.
+fn unidentified<M: FitModel>(f: &Fitted<'_, M>) -> Vec<(String, String)> {
+    let names = layout_names(f);
+    let nc = f.channels.len();
+    let lobes = f.x.rho_s.len();
+    let idx = Index {
+        nc,
+        lobes,
+        axes: f.free.space.axes.len(),
+    };
+    let free: Vec<usize> = (0..names.len())
+        .filter(|&i| {
+            if i < nc {
+                f.free.rho_d[i]
+            } else if i < idx.axis(0) {
+                f.free.rho_s[(i - nc) / nc][(i - nc) % nc]
+            } else if i < idx.mix() {
+                true
+            } else {
+                f.free.mix
+            }
+        })
+        .collect();
+    let mut out: Vec<(String, String)> = Vec::new();
+    let mut add = |i: usize, why: String| {
+        if !out.iter().any(|(n, _)| *n == names[i]) {
+            out.push((names[i].clone(), why));
+        }
+    };
+    let jtj = f.jtj;
+    let live: Vec<usize> = free
+        .iter()
+        .copied()
+        .filter(|&i| jtj[(i, i)] > 0.0)
+        .collect();
+    for &i in free
+        .iter()
+        .filter(|&&i| jtj[(i, i)].is_nan() || jtj[(i, i)] <= 0.0)
+    {
+        add(i, "no sample depends on it".into());
+    }
+    if !live.is_empty() {
+        let k = live.len();
+        let c = nalgebra::DMatrix::<f64>::from_fn(k, k, |a, b| {
+            let (i, j) = (live[a], live[b]);
+            jtj[(i, j)] / (jtj[(i, i)] * jtj[(j, j)]).sqrt()
+        });
+        let eig = c.symmetric_eigen();
+        let top = eig.eigenvalues.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for (e, lam) in eig.eigenvalues.iter().enumerate() {
+            if *lam < 1e-10 * top {
+                for a in 0..k {
+                    if eig.eigenvectors[(a, e)].abs() > 0.3 {
+                        add(
+                            live[a],
+                            "confounded with other parameters (JᵀWJ is singular along it)".into(),
+                        );
+                    }
+                }
+            }
+        }
+    }
+    for (l, &n) in f.support.iter().enumerate() {
+        let lobe_params =
+            1 + f.free.space.axes.iter().filter(|a| a.lobe == l).count() + usize::from(f.free.mix);
+        let has_lobe = f.x.rho_s[l].iter().any(|&r| r > 1e-12);
+        if has_lobe && n < lobe_params + 1 {
+            let why = format!(
+                "its lobe is above 10⁻³ of its peak at only {n} sample(s), fewer than its {lobe_params} parameters + 1"
+            );
+            for (a, ax) in f.free.space.axes.iter().enumerate() {
+                if ax.lobe == l {
+                    add(idx.axis(a), why.clone());
+                }
+            }
+            if f.free.mix {
+                add(idx.mix(), why.clone());
+            }
+            for c in 0..nc {
+                if f.free.rho_s[l][c] {
+                    add(idx.rho_s(l, c), why.clone());
+                }
+            }
+        }
+    }
+    out
 }
 
 /// The standard errors by report name; shape parameters searched in log

@@ -70,8 +70,26 @@ struct Acc {
     jtj: DMatrix<f64>,
     jtr: DVector<f64>,
     sse: f64,
-    /// Σ (w r)² J Jᵀ, the "meat" of the sandwich covariance.
-    meat: DMatrix<f64>,
+    /// The sums of the covariance pass, when asked for.
+    cov: Option<CovSums>,
+}
+
+/// The sums from which the covariance is estimated under the noise model
+/// Var(y) = a + b·R² (additive and multiplicative noise), fitted to the
+/// residuals: with d = ∂m/∂R the metric residual's derivative, Var(m) ≈
+/// d²(a + b R²), and the meat of the sandwich is a·Bₐ + b·B_b.
+#[derive(Clone)]
+struct CovSums {
+    /// Σ w² d² J Jᵀ.
+    ba: DMatrix<f64>,
+    /// Σ w² d² R² J Jᵀ.
+    bb: DMatrix<f64>,
+    /// Σ w, Σ w m²/d², and over the samples with R > 0: Σ w, Σ w m²/(d²R²),
+    /// Σ w ln R² — the moments of the additive and the multiplicative noise
+    /// model and the term that compares their likelihoods — and Σ w m²/d²
+    /// over the samples with R = 0 (which rule out multiplicative noise when
+    /// it is not 0).
+    reg: [f64; 6],
 }
 
 fn accumulate<M: FitModel>(
@@ -80,6 +98,27 @@ fn accumulate<M: FitModel>(
     x: &Solution,
     free: &Free,
     range: std::ops::Range<usize>,
+    cov: bool,
+) -> Acc {
+    // the block size as a constant, so the inner loops unroll: 4 for one
+    // lobe with one shape parameter (ρd, ρs, u, t)
+    match 1 + pr.lobes + free.space.axes.len() + 1 {
+        q if q <= 3 => accumulate_q::<M, 3>(pr, metric, x, free, range, cov),
+        4 => accumulate_q::<M, 4>(pr, metric, x, free, range, cov),
+        5 => accumulate_q::<M, 5>(pr, metric, x, free, range, cov),
+        6 => accumulate_q::<M, 6>(pr, metric, x, free, range, cov),
+        _ => accumulate_q::<M, Q>(pr, metric, x, free, range, cov),
+    }
+}
+
+/// [`accumulate`] with the block size `QN` ≥ the number of non-zeros.
+fn accumulate_q<M: FitModel, const QN: usize>(
+    pr: &Problem<'_, M>,
+    metric: Metric,
+    x: &Solution,
+    free: &Free,
+    range: std::ops::Range<usize>,
+    cov: bool,
 ) -> Acc {
     let lay = Layout {
         nc: pr.channels(),
@@ -87,19 +126,30 @@ fn accumulate<M: FitModel>(
         axes: free.space.axes.len(),
     };
     let q = 1 + lay.lobes + lay.axes + 1;
-    let mut blocks = vec![[[0.0f64; Q]; Q]; lay.nc];
-    let mut meat_blocks = vec![[[0.0f64; Q]; Q]; lay.nc];
-    let mut rhs = vec![[0.0f64; Q]; lay.nc];
+    debug_assert!(q <= QN);
+    let mut blocks = vec![[[0.0f64; QN]; QN]; lay.nc];
+    let nblk = if cov { lay.nc } else { 0 };
+    let mut ba_blocks = vec![[[0.0f64; QN]; QN]; nblk];
+    let mut bb_blocks = vec![[[0.0f64; QN]; QN]; nblk];
+    let mut reg = [0.0f64; 6];
+    let mut rhs = vec![[0.0f64; QN]; lay.nc];
     let mut sse = 0.0;
     let mut grad = vec![[[0.0f64; 2]; 3]; lay.lobes];
+    let reachable_end = pr.reachable_end();
     let mut parts = vec![[0.0f64; 2]; lay.lobes];
     for k in range {
         let wk = pr.wt[k];
         if wk == 0.0 {
             continue;
         }
+        let reachable = k < reachable_end;
         for l in 0..lay.lobes {
-            parts[l] = M::lobe_grad(&pr.opts, &pr.geo[k], &x.shape[l], &mut grad[l]);
+            parts[l] = if reachable {
+                M::lobe_grad(&pr.opts, &pr.geo[k], &x.shape[l], &mut grad[l])
+            } else {
+                grad[l] = [[0.0; 2]; 3];
+                [0.0, 0.0]
+            };
         }
         let b0 = pr.b0[k];
         let ci = if pr.cos_i.is_empty() {
@@ -110,7 +160,7 @@ fn accumulate<M: FitModel>(
         for c in 0..lay.nc {
             let t = x.mix[c];
             let mut r_model = x.rho_d[c] * b0;
-            let mut jv = [0.0f64; Q];
+            let mut jv = [0.0f64; QN];
             jv[0] = b0;
             let mut dmix = 0.0;
             for l in 0..lay.lobes {
@@ -130,16 +180,41 @@ fn accumulate<M: FitModel>(
             sse += wk * res * res;
             let blk = &mut blocks[c];
             let rr = &mut rhs[c];
-            let wr2 = (wk * res) * (wk * res);
-            let m = &mut meat_blocks[c];
-            for a in 0..q {
-                let ja = dres * jv[a];
-                let wj = wk * ja;
+            // unused entries of jv are 0: the loops run over the constant QN
+            for a in 0..QN {
+                jv[a] *= dres;
+            }
+            for a in 0..QN {
+                let wj = wk * jv[a];
                 rr[a] += wj * res;
-                for b in 0..q {
-                    let jb = dres * jv[b];
-                    blk[a][b] += wj * jb;
-                    m[a][b] += wr2 * ja * jb;
+                for b in 0..QN {
+                    blk[a][b] += wj * jv[b];
+                }
+            }
+            if cov {
+                let d2 = dres * dres;
+                let r2 = r_model * r_model;
+                if d2 > 0.0 {
+                    // additive: ε = m/d; multiplicative: ε = m/(d R)
+                    let ea = res * res / d2;
+                    reg[0] += wk;
+                    reg[1] += wk * ea;
+                    if r2 > 0.0 {
+                        reg[2] += wk;
+                        reg[3] += wk * ea / r2;
+                        reg[4] += wk * r2.ln();
+                    } else {
+                        reg[5] += wk * ea;
+                    }
+                }
+                let sa = wk * wk * d2;
+                let sb = sa * r2;
+                for a in 0..QN {
+                    for b in 0..QN {
+                        let jj = jv[a] * jv[b];
+                        ba_blocks[c][a][b] += sa * jj;
+                        bb_blocks[c][a][b] += sb * jj;
+                    }
                 }
             }
         }
@@ -147,14 +222,21 @@ fn accumulate<M: FitModel>(
     let p = lay.len();
     let mut jtj = DMatrix::<f64>::zeros(p, p);
     let mut jtr = DVector::<f64>::zeros(p);
-    let mut meat = DMatrix::<f64>::zeros(p, p);
+    let mut sums = cov.then(|| CovSums {
+        ba: DMatrix::<f64>::zeros(p, p),
+        bb: DMatrix::<f64>::zeros(p, p),
+        reg,
+    });
     for c in 0..lay.nc {
         let idx = lay.row(c);
         for a in 0..q {
             jtr[idx[a]] += rhs[c][a];
             for b in 0..q {
                 jtj[(idx[a], idx[b])] += blocks[c][a][b];
-                meat[(idx[a], idx[b])] += meat_blocks[c][a][b];
+                if let Some(s) = sums.as_mut() {
+                    s.ba[(idx[a], idx[b])] += ba_blocks[c][a][b];
+                    s.bb[(idx[a], idx[b])] += bb_blocks[c][a][b];
+                }
             }
         }
     }
@@ -162,7 +244,7 @@ fn accumulate<M: FitModel>(
         jtj,
         jtr,
         sse,
-        meat,
+        cov: sums,
     }
 }
 
@@ -171,24 +253,36 @@ fn accumulate_all<M: FitModel>(
     metric: Metric,
     x: &Solution,
     free: &Free,
+    cov: bool,
 ) -> Acc {
     // For a linear metric the samples out of every lobe's reach contribute
     // only diffuse residuals ρd·b0 − y, whose sums the problem holds per
-    // bucket: visit only the samples some lobe reaches.
-    let tail = pr.tail_from(&x.shape_refs());
+    // bucket: visit only the samples some lobe reaches (the covariance pass
+    // visits every sample).
+    let tail = if cov {
+        None
+    } else {
+        pr.tail_from(&x.shape_refs())
+    };
     let n = tail.map_or(pr.len(), |(end, _)| end);
     let add = |mut a: Acc, b: Acc| {
         a.jtj += b.jtj;
         a.jtr += b.jtr;
         a.sse += b.sse;
-        a.meat += b.meat;
+        if let (Some(s), Some(t)) = (a.cov.as_mut(), b.cov) {
+            s.ba += t.ba;
+            s.bb += t.bb;
+            for i in 0..6 {
+                s.reg[i] += t.reg[i];
+            }
+        }
         a
     };
     let mut acc = crate::par::chunked_reduce(
         n,
         32 * 1024,
-        || accumulate(pr, metric, x, free, 0..0),
-        |r| accumulate(pr, metric, x, free, r),
+        || accumulate(pr, metric, x, free, 0..0, cov),
+        |r| accumulate(pr, metric, x, free, r, cov),
         add,
     );
     if let Some((_, sums)) = tail {
@@ -197,7 +291,6 @@ fn accumulate_all<M: FitModel>(
             acc.sse += rd * rd * t[0] - 2.0 * rd * t[1] + t[2];
             acc.jtj[(c, c)] += t[0];
             acc.jtr[c] += rd * t[0] - t[1];
-            acc.meat[(c, c)] += rd * rd * t[3] - 2.0 * rd * t[4] + t[5];
         }
     }
     acc
@@ -213,6 +306,11 @@ pub(crate) struct Polished {
     /// search coordinates), mix; `None` for parameters that are fixed, on a
     /// bound, or not determined by the data.
     pub std_err: Vec<Option<f64>>,
+    /// JᵀWJ at the final point, in the same layout (for the identifiability
+    /// checks).
+    pub jtj: DMatrix<f64>,
+    /// The noise model behind the standard errors.
+    pub noise: Option<Noise>,
 }
 
 /// The parameter accessors of the layout.
@@ -288,7 +386,7 @@ pub(crate) fn polish<M: FitModel>(
     };
     let p = ps.lay.len();
     let mut passes = 1u64;
-    let mut acc = accumulate_all(pr, metric, &x, free);
+    let mut acc = accumulate_all(pr, metric, &x, free, false);
     let mut lambda = 1e-9;
     let mut converged = false;
     for _ in 0..max_iter {
@@ -328,7 +426,11 @@ pub(crate) fn polish<M: FitModel>(
             }
         }
     }
-    let std_err = sandwich(pr, &ps, &x, &acc);
+    // the covariance pass at the final point, over every sample
+    let final_pass = accumulate_all(pr, metric, &x, free, true);
+    passes += 1;
+    let (std_err, noise) = sandwich(pr, &ps, &x, &final_pass);
+    let jtj = final_pass.jtj.clone();
     acc.sse = acc.sse.max(0.0);
     x.sse = acc.sse;
     Polished {
@@ -336,6 +438,8 @@ pub(crate) fn polish<M: FitModel>(
         passes,
         converged,
         std_err,
+        jtj,
+        noise,
     }
 }
 
@@ -407,7 +511,7 @@ fn step<M: FitModel>(
             acc.sse -= pred;
             return Step::Done { passes: extra };
         }
-        let an = accumulate_all(pr, metric, &xn, free);
+        let an = accumulate_all(pr, metric, &xn, free, false);
         extra += 1;
         if an.sse.is_finite() && an.sse <= acc.sse {
             let rel = (acc.sse - an.sse) / acc.sse.max(f64::MIN_POSITIVE);
@@ -430,17 +534,34 @@ fn step<M: FitModel>(
     Step::Done { passes: extra }
 }
 
-/// Standard errors from the sandwich (heteroscedasticity-consistent, White
-/// 1980) covariance A⁻¹ B A⁻¹ with A = JᵀWJ and B = Σ (w r)² J Jᵀ, over the
-/// parameters that are free and strictly inside their bounds; scaled by
-/// n/(n − p).
+/// Standard errors from the sandwich covariance A⁻¹ B A⁻¹ with A = JᵀWJ and
+/// the meat B = a·Bₐ + b·B_b of the noise model Var(y) = a + b·R² fitted to
+/// the residuals (see [`CovSums`]), over the parameters that are free and
+/// strictly inside their bounds; a, b carry the n/(n − p) correction.
+///
+/// The model-based meat replaces White's Σ (w r)² J Jᵀ, whose estimate is
+/// dominated by a few grazing samples with huge values and residuals (it
+/// under-reported the spread of Cook–Torrance estimates 2–8× on 3 %
+/// multiplicative noise): a noise model fitted to all residuals at once
+/// pools them, and multiplicative noise — the usual case in measurements —
+/// is one of its two terms.
 fn sandwich<M: FitModel>(
     pr: &Problem<'_, M>,
     ps: &Params<'_>,
     x: &Solution,
     acc: &Acc,
-) -> Vec<Option<f64>> {
+) -> (Vec<Option<f64>>, Option<Noise>) {
     let p = ps.lay.len();
+    let mut std_err = vec![None; p];
+    let Some(sums) = &acc.cov else {
+        return (std_err, None);
+    };
+    let (a, b) = noise_model(&sums.reg);
+    let noise = Some(if b > 0.0 {
+        Noise::Multiplicative(b.sqrt())
+    } else {
+        Noise::Additive(a.sqrt())
+    });
     let inside: Vec<usize> = (0..p)
         .filter(|&i| ps.is_free(i) && acc.jtj[(i, i)] > 0.0)
         .filter(|&i| {
@@ -449,16 +570,17 @@ fn sandwich<M: FitModel>(
             v > lo && v < hi
         })
         .collect();
-    let mut std_err = vec![None; p];
     let n_obs = (pr.wt.iter().filter(|&&w| w > 0.0).count() * ps.lay.nc) as f64;
     let dof = n_obs - inside.len() as f64;
     if inside.is_empty() || dof <= 0.0 {
-        return std_err;
+        return (std_err, noise);
     }
+    let scale = n_obs / dof;
     let k = inside.len();
-    let sub = |m: &DMatrix<f64>| DMatrix::<f64>::from_fn(k, k, |a, b| m[(inside[a], inside[b])]);
+    let sub = |m: &DMatrix<f64>| DMatrix::<f64>::from_fn(k, k, |i, j| m[(inside[i], inside[j])]);
+    let meat = sub(&sums.ba) * (a * scale) + sub(&sums.bb) * (b * scale);
     if let Some(inv) = sub(&acc.jtj).try_inverse() {
-        let cov = &inv * sub(&acc.meat) * &inv * (n_obs / dof);
+        let cov = &inv * meat * &inv;
         for (pi, &i) in inside.iter().enumerate() {
             let v = cov[(pi, pi)];
             if v.is_finite() && v >= 0.0 {
@@ -466,7 +588,43 @@ fn sandwich<M: FitModel>(
             }
         }
     }
-    std_err
+    (std_err, noise)
+}
+
+/// The noise model fitted to the residuals, with its σ: Var(y) = σ² or
+/// Var(y) = σ²·R².
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Noise {
+    /// Additive, σ in the units of R.
+    Additive(f64),
+    /// Multiplicative, σ relative.
+    Multiplicative(f64),
+}
+
+/// The noise model (a, b) of Var(y) = a + b·R²: purely additive (a = the
+/// mean of (m/d)²) or purely multiplicative (b = the mean of (m/(dR))²),
+/// whichever has the larger Gaussian likelihood of the residuals. Each is a
+/// mean of squared standardised residuals, which is stable where a fit of m²
+/// itself is dominated by a few large values.
+fn noise_model(s: &[f64; 6]) -> (f64, f64) {
+    let [wa, sa, wb, sb, lr, e0] = *s;
+    let a = if wa > 0.0 { sa / wa } else { 0.0 };
+    let b = if wb > 0.0 { sb / wb } else { 0.0 };
+    if b.is_nan() || b <= 0.0 || e0 > 0.0 {
+        return (a, 0.0);
+    }
+    if a.is_nan() || a <= 0.0 {
+        return (0.0, b);
+    }
+    // −2 log-likelihood per unit weight (constants dropped): additive
+    // ln a + 1; multiplicative ln b + mean ln R² + 1
+    let nll_a = a.ln();
+    let nll_b = b.ln() + lr / wb;
+    if nll_b < nll_a {
+        (0.0, b)
+    } else {
+        (a, 0.0)
+    }
 }
 
 /// The layout index of ρd_c, ρs_{l,c}, shape axis a and the mix, for

@@ -172,11 +172,17 @@ impl<'a, M: FitModel> Problem<'a, M> {
             }
         });
         let y: Vec<Vec<f64>> = samples.all_values().iter().map(|c| permute(c)).collect();
+        // the weights over their largest (every sum is a ratio or scales
+        // out; weights of 10³⁰⁸ would overflow Σ w): equal weights, the usual
+        // case, become 1 without a gather
         let weights = samples.weight();
-        // equal weights (the usual case) need no gather
+        let w_max = weights.iter().fold(0.0f64, |a, &b| a.max(b));
         let wt = match weights.first() {
-            Some(&w0) if weights.iter().all(|&x| x == w0) => vec![w0; n],
-            _ => permute(weights),
+            Some(&w0) if weights.iter().all(|&x| x == w0) => vec![1.0; n],
+            _ => {
+                let s = if w_max > 0.0 { 1.0 / w_max } else { 1.0 };
+                crate::par::map_collect(n, |i| weights[order[i]] * s)
+            }
         };
         let w = metric_weights(metric, &wt, &cos_i, &y, floor);
         let mut pr = Problem {
@@ -242,6 +248,17 @@ impl<'a, M: FitModel> Problem<'a, M> {
             .map(|s| first_inactive_bucket(M::sharpness(&self.opts, s)))
             .max()
             .unwrap_or(0)
+    }
+
+    /// The end of the samples a lobe can reach at all: the others (below
+    /// the horizon, or where the model's lobe is exactly 0) are never given
+    /// to the model's lobe.
+    pub fn reachable_end(&self) -> usize {
+        if self.lobes == 0 {
+            0
+        } else {
+            self.bucket_start[BUCKETS + 1]
+        }
     }
 
     /// Number of leading samples some lobe at `shapes` may reach (0 without
@@ -540,6 +557,27 @@ impl<'a, M: FitModel> Problem<'a, M> {
                 visit(k, c, r);
             }
         }
+    }
+
+    /// For each lobe, the number of samples with weight > 0 where its part A
+    /// is at least 10⁻³ of its largest value: the samples that carry
+    /// information about its shape.
+    pub(crate) fn lobe_support(&self, x: &Solution) -> Vec<usize> {
+        let prepared = x.prepared::<M>(&self.opts);
+        let active = self.active_end(&x.shape_refs());
+        let parts = self.lobe_parts(&prepared, 0..active);
+        (0..self.lobes)
+            .map(|l| {
+                let a = &parts[2 * l];
+                let peak = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                if peak.is_nan() || peak <= 0.0 {
+                    return 0;
+                }
+                (0..active)
+                    .filter(|&k| self.wt[k] > 0.0 && a[k].abs() >= 1e-3 * peak)
+                    .count()
+            })
+            .collect()
     }
 
     /// The error measures of a solution (DESIGN §7) from the problem's own

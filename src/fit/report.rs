@@ -62,6 +62,18 @@ impl FitErrors {
     }
 }
 
+/// How a fit's standard errors were estimated: the sandwich covariance of
+/// the polish with the meat of a noise model fitted to the residuals.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Uncertainty {
+    /// `sandwich-noise-model`.
+    pub method: String,
+    /// `additive` (Var y = σ²) or `multiplicative` (Var y = σ²R²).
+    pub noise: String,
+    /// σ of that model (1/sr for additive, relative for multiplicative).
+    pub sigma: f64,
+}
+
 /// The result of one fit.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FitReport {
@@ -104,9 +116,13 @@ pub struct FitReport {
     /// Remarks: undetermined parameters, bounds hit, skipped samples.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub notes: Vec<String>,
-    /// Parameters the data do not determine (e.g. `f` when ρs = 0).
+    /// Parameters the data do not determine (e.g. `f` when ρs = 0); they
+    /// have no standard error.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub undetermined: Vec<String>,
+    /// How the standard errors were estimated.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub uncertainty: Option<Uncertainty>,
     /// Number of samples (direction pairs) fitted.
     pub samples: usize,
     /// The fitted model, ready to evaluate.

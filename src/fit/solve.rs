@@ -219,6 +219,7 @@ pub(crate) fn fit_steps<M: FitModel + Into<Material>>(
     }
     config.fixed.check_known(M::NAME, M::PARAMS)?;
     check_lobes(config.lobes)?;
+    check_fittable(samples)?;
     let mut notes = Vec::new();
     let candidates = M::candidates(&config.fixed)?;
     let opts = if candidates.len() > 1 {
@@ -231,7 +232,9 @@ pub(crate) fn fit_steps<M: FitModel + Into<Material>>(
             .next()
             .ok_or_else(|| Error::Fit(format!("{} offers no option set to fit", M::NAME)))?
     };
+    let t_choice = start.elapsed().as_secs_f64();
     let problem = Problem::<M>::new(samples, config.metric, opts, config.lobes);
+    let t_problem = start.elapsed().as_secs_f64();
     let space = shape_space::<M>(config, problem.lobes)?;
     let obj = objective(problem, &space, config)?;
     let trace = Trace::new(
@@ -250,6 +253,7 @@ pub(crate) fn fit_steps<M: FitModel + Into<Material>>(
         let found = search(&obj, &space, &settings, &trace)?;
         (found.u, found.iterations, found.converged)
     };
+    let t_search = start.elapsed().as_secs_f64();
     let start_point = obj.linear(&space.shapes(&u));
     trace.push(start_point.sse);
 
@@ -270,7 +274,11 @@ pub(crate) fn fit_steps<M: FitModel + Into<Material>>(
     );
     obj.evaluations
         .fetch_add(polished.passes, Ordering::Relaxed);
+    let t_polish = start.elapsed().as_secs_f64();
     let error = obj.problem.errors(config.metric, &polished.x);
+    if std::env::var_os("BRDFKIT_PHASES").is_some() {
+        eprintln!("phases: choice {t_choice:.4} problem {t_problem:.4} search {t_search:.4} polish {t_polish:.4} errors {:.4}", start.elapsed().as_secs_f64());
+    }
     trace.finish(error.metric_rmse);
     let solver = if space.axes.is_empty() {
         SolverKind::Linear
@@ -284,9 +292,32 @@ pub(crate) fn fit_steps<M: FitModel + Into<Material>>(
         std_err: &polished.std_err,
         free: &free,
         mix_fixed: obj.mix_fixed.as_deref(),
+        jtj: &polished.jtj,
+        support: obj.problem.lobe_support(&polished.x),
     };
     let (material, params, std_errors, undetermined, more_notes) = assemble::<M>(&fitted)?;
     notes.extend(more_notes);
+    let fitted_something = params_free(&free) > undetermined.len();
+    if !fitted_something {
+        notes.push("nothing was fitted: the data determine none of the free parameters".into());
+    }
+    let uncertainty = polished.noise.map(|n| {
+        let (noise, sigma) = match n {
+            super::polish::Noise::Additive(s) => ("additive", s),
+            super::polish::Noise::Multiplicative(s) => ("multiplicative", s),
+        };
+        if config.metric == Metric::Relative && noise == "multiplicative" {
+            notes.push(format!(
+                "the relative metric's coefficients are biased by about −2σ² = {:.2e} (relative) under multiplicative noise σ = {sigma:.3e}; the standard errors do not include it",
+                -2.0 * sigma * sigma
+            ));
+        }
+        super::report::Uncertainty {
+            method: "sandwich-noise-model".into(),
+            noise: noise.into(),
+            sigma,
+        }
+    });
     #[cfg(test)]
     let prediction = prediction(&obj.problem, &polished.x);
     #[cfg(not(test))]
@@ -298,7 +329,7 @@ pub(crate) fn fit_steps<M: FitModel + Into<Material>>(
         metric: config.metric,
         solver,
         error,
-        converged: searched_converged && polished.converged,
+        converged: searched_converged && polished.converged && fitted_something,
         iterations,
         evaluations: obj.evaluations.load(Ordering::Relaxed),
         seconds: start.elapsed().as_secs_f64(),
@@ -307,6 +338,7 @@ pub(crate) fn fit_steps<M: FitModel + Into<Material>>(
         colours: super::report::colours(&material, samples.channels()),
         notes,
         undetermined,
+        uncertainty,
         samples: samples.len(),
         material,
     };
@@ -331,6 +363,39 @@ fn prediction<M: FitModel>(pr: &Problem<'_, M>, x: &super::problem::Solution) ->
     out.iter()
         .map(|col| k_of.iter().map(|&i| col[i]).collect())
         .collect()
+}
+
+/// Largest value the fitter takes: its sums hold squares of values, which
+/// must stay far inside the f64 range.
+pub const MAX_VALUE: f64 = 1e100;
+
+/// Refuses a table the fitter cannot use: every weight 0, or a value above
+/// [`MAX_VALUE`] (no reflection model reaches it; such a value is a broken
+/// measurement).
+fn check_fittable(samples: &SampleSet) -> Result<()> {
+    if samples.weight().iter().all(|&w| w == 0.0) {
+        return Err(Error::Data(
+            "every sample has weight 0: there is nothing to fit".into(),
+        ));
+    }
+    for (c, col) in samples.all_values().iter().enumerate() {
+        if let Some(k) = col.iter().position(|&v| v > MAX_VALUE) {
+            return Err(Error::Data(format!(
+                "sample {k}, channel {}: value {:e} is beyond what a reflection model reaches (the fitter takes values ≤ {MAX_VALUE:e} 1/sr)",
+                samples.channels().names()[c],
+                col[k]
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// The number of free parameters by report name (per-channel ones once).
+fn params_free(free: &Free) -> usize {
+    usize::from(free.rho_d.iter().any(|&f| f))
+        + free.rho_s.iter().filter(|l| l.iter().any(|&f| f)).count()
+        + free.space.axes.len()
+        + usize::from(free.mix)
 }
 
 /// The searched coordinates: every shape parameter of every lobe that is
@@ -450,12 +515,13 @@ fn choose<M: FitModel>(
             let found = search(&obj, &space, &settings, &trace)?;
             obj.linear(&space.shapes(&found.u)).sse
         };
-        scored.push((o.clone(), sse));
+        // the mean square per unit weight and channel
+        let denom =
+            (obj.problem.weight_sum() * obj.problem.channels() as f64).max(f64::MIN_POSITIVE);
+        scored.push((o.clone(), sse / denom));
     }
     scored.sort_by(|a, b| a.1.total_cmp(&b.1));
-    let denom =
-        (sub.weight().iter().sum::<f64>() * sub.channels().len() as f64).max(f64::MIN_POSITIVE);
-    let rmse = |sse: f64| (sse / denom).sqrt();
+    let rmse = |ms: f64| ms.sqrt();
     let others: Vec<String> = scored[1..]
         .iter()
         .map(|(o, e)| format!("{:.4e} for {}", rmse(*e), M::options_text(o)))
@@ -480,23 +546,31 @@ fn choice_subsample<'a, M: FitModel>(
         return Ok(Cow::Borrowed(samples));
     }
     let stride = samples.len().div_ceil(CHOICE_ROWS);
+    // the sharper of the lobes a quarter of the search range from either end
+    // (in its coordinates): rows such a lobe reaches are kept whole
     let space = shape_space::<M>(config, 1)?;
-    let mid: Vec<f64> = space
-        .axes
+    let at = |t: f64| -> Vec<f64> {
+        let u: Vec<f64> = space
+            .axes
+            .iter()
+            .map(|a| a.range.0 + t * (a.range.1 - a.range.0))
+            .collect();
+        space.shapes(&u).remove(0)
+    };
+    let (lo, hi) = (at(0.25), at(0.75));
+    let sharp: Vec<f64> = candidates
         .iter()
-        .map(|a| 0.5 * (a.range.0 + a.range.1))
+        .map(|o| M::sharpness(o, &lo).max(M::sharpness(o, &hi)))
         .collect();
-    let shape = space.shapes(&mid).remove(0);
     let p = samples.pairs();
     let near = crate::par::map_collect(samples.len(), |k| {
         let (wi, wv) = (p.wi(k), p.wv(k));
         wi.z > 0.0
             && wv.z > 0.0
-            && candidates.iter().any(|o| {
-                let reach = M::reach(o, &M::geom(o, wi, wv));
-                let s = M::sharpness(o, &shape);
-                reach * s <= super::problem::NEGLIGIBLE
-            })
+            && candidates
+                .iter()
+                .zip(&sharp)
+                .any(|(o, &s)| M::reach(o, &M::geom(o, wi, wv)) * s <= super::problem::NEGLIGIBLE)
     });
     let (mut idx, mut scale) = (Vec::new(), Vec::new());
     for (k, &near) in near.iter().enumerate() {
@@ -523,6 +597,17 @@ pub fn errors(brdf: &dyn crate::Brdf, samples: &SampleSet, metric: Metric) -> Fi
         .fold(0.0f64, |a, &b| a.max(b));
     let floor = Metric::relative_floor(y_max);
     let pairs = samples.pairs();
+    // Sums of squares in scaled units, so that any finite table gives finite
+    // measures: weights over their largest, values (and the metrics in the
+    // units of R) over the largest value when it exceeds 1.
+    let w_max = w.iter().fold(0.0f64, |a, &b| a.max(b));
+    let w_scale = if w_max > 0.0 { 1.0 / w_max } else { 1.0 };
+    let y_scale = y_max.max(1.0);
+    let m_scale = if matches!(metric, Metric::L2 | Metric::Cosine) {
+        y_scale
+    } else {
+        1.0
+    };
     // (Σ w m², Σ w e², Σ w y², Σ w, max |e|) over a range of samples
     let part = |range: std::ops::Range<usize>| -> [f64; 5] {
         let mut acc = [0.0; 5];
@@ -532,11 +617,12 @@ pub fn errors(brdf: &dyn crate::Brdf, samples: &SampleSet, metric: Metric) -> Fi
             let y = samples.values(c);
             for (i, k) in range.clone().enumerate() {
                 let e = r[i] - y[k];
-                let m = metric.residual(r[i], y[k], cos_i[k], floor);
-                acc[0] += w[k] * m * m;
-                acc[1] += w[k] * e * e;
-                acc[2] += w[k] * y[k] * y[k];
-                acc[3] += w[k];
+                let m = metric.residual(r[i], y[k], cos_i[k], floor) / m_scale;
+                let (es, ys, wk) = (e / y_scale, y[k] / y_scale, w[k] * w_scale);
+                acc[0] += wk * m * m;
+                acc[1] += wk * es * es;
+                acc[2] += wk * ys * ys;
+                acc[3] += wk;
                 if w[k] > 0.0 {
                     acc[4] = acc[4].max(e.abs());
                 }
@@ -544,11 +630,16 @@ pub fn errors(brdf: &dyn crate::Brdf, samples: &SampleSet, metric: Metric) -> Fi
         }
         acc
     };
-    FitErrors::from_sums(crate::par::chunked_reduce(
+    let e = FitErrors::from_sums(crate::par::chunked_reduce(
         samples.len(),
         1 << 15,
         || [0.0; 5],
         part,
         FitErrors::add_sums,
-    ))
+    ));
+    FitErrors {
+        metric_rmse: e.metric_rmse * m_scale,
+        rmse: e.rmse * y_scale,
+        ..e
+    }
 }

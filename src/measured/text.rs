@@ -118,6 +118,16 @@ pub(crate) fn line_error(
     )
 }
 
+/// A cell quoted as [`quote`] does, formatted lazily (no allocation on the
+/// path where the cell is fine).
+struct Quoted<'a>(&'a str);
+
+impl std::fmt::Display for Quoted<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&quote(self.0))
+    }
+}
+
 /// At most 40 characters of `s`, for messages that quote a cell.
 pub(crate) fn quote(s: &str) -> String {
     let mut out: String = s.chars().take(40).collect();
@@ -144,8 +154,9 @@ pub(crate) fn parse_cell(field: &str, kind: Kind) -> std::result::Result<f64, St
     if !v.is_finite() {
         return Err(format!("`{}` is not a finite number", quote(t)));
     }
-    // Messages quote the cell as written (never 300 digits of a huge number).
-    let q = quote(t);
+    // Messages quote the cell as written (never 300 digits of a huge
+    // number); formatted only when a message is made.
+    let q = Quoted(t);
     match kind {
         Kind::Theta { deg: false } => {
             if !(0.0..=FRAC_PI_2).contains(&v) {
