@@ -57,6 +57,8 @@ pub mod models;
 pub mod par;
 pub mod spectrum;
 
+#[cfg(feature = "batch")]
+pub mod batch;
 #[cfg(feature = "fit")]
 pub mod fit;
 #[cfg(feature = "render")]

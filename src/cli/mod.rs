@@ -2,6 +2,7 @@
 
 use clap::{Parser, Subcommand};
 
+mod batch;
 mod color;
 mod compare;
 mod eval;
@@ -93,6 +94,8 @@ enum Command {
     Render(render::Args),
     /// Convert a colour between RGB, HSV, CMY(K), XYZ and spectra.
     Color(color::Args),
+    /// Fit many inputs with many models into a resumable JSON-lines file.
+    Batch(batch::Args),
 }
 
 /// Parses the command line.
@@ -109,5 +112,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Compare(a) => compare::run(a),
         Command::Render(a) => render::run(a),
         Command::Color(a) => color::run(a),
+        Command::Batch(a) => batch::run(a),
     }
 }
