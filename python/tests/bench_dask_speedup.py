@@ -2,8 +2,11 @@
 fits (16 synthetic Cook–Torrance tables × 3 models), each on a
 LocalCluster(processes=True, threads_per_worker=1). Prints both times and
 the ratio. Run: python python/tests/bench_dask_speedup.py (after
-`pip install ./python[dask]`; needs target/release/brdfkit)."""
+`pip install ./python[dask]`; needs target/release/brdfkit). Each fit also
+runs rayon threads of its own; RAYON_NUM_THREADS=1 keeps one worker on one
+core, so that the ratio measures the workers."""
 
+import os
 import sys
 import tempfile
 import time
@@ -39,7 +42,10 @@ def main():
         t1, r1 = timed(1, inputs)
         t2, r2 = timed(2, inputs)
     assert [without_timing(r.to_dict()) for r in r1] == [without_timing(r.to_dict()) for r in r2]
-    print(f"{len(r1)} fits: 1 worker {t1:.2f} s, 2 workers {t2:.2f} s, speed-up {t1 / t2:.2f}x")
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    print(f"{len(r1)} fits: 1 worker {t1:.2f} s, 2 workers {t2:.2f} s, speed-up {t1 / t2:.2f}x "
+          f"({os.cpu_count()} CPUs, load average {load:.1f}, "
+          f"RAYON_NUM_THREADS={os.environ.get('RAYON_NUM_THREADS', 'unset')})")
 
 
 if __name__ == "__main__":
