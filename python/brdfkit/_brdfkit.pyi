@@ -121,7 +121,7 @@ def fit(
 
 def compare(
     samples: Union[SampleSet, PathType],
-    models: Sequence[str],
+    models: Sequence[str] = ("lambert", "phong", "cook-torrance"),
     metric: str = "l2",
     fix: FixType = None,
     max_theta_deg: Optional[float] = None,

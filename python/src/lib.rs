@@ -789,7 +789,7 @@ fn fit(
 
 /// Fits several models to one table (see the Python docstring).
 #[pyfunction]
-#[pyo3(signature = (samples, models, metric="l2", fix=None, max_theta_deg=None, solvers=vec!["brent".to_string(), "nelder-mead".to_string()], lobes=1, merl_cell="lower"))]
+#[pyo3(signature = (samples, models=vec!["lambert".to_string(), "phong".to_string(), "cook-torrance".to_string()], metric="l2", fix=None, max_theta_deg=None, solvers=vec!["brent".to_string(), "nelder-mead".to_string()], lobes=1, merl_cell="lower"))]
 #[allow(clippy::too_many_arguments)]
 fn compare(
     py: Python<'_>,

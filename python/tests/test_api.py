@@ -146,6 +146,10 @@ def test_compare_is_compare_json(cli, tables, tmp_path):
     assert [g["model"] for g in got] == [w["model"] for w in want]
     for g, w in zip(got, want):
         same_numbers(without_timing(g), without_timing(w))
+    # The default model list is the CLI's.
+    want = cli.json("compare", f, "-o", tmp_path / "rep2", "--size", "8", "--quiet", "--json")["fits"]
+    got = [r.to_dict() for r in brdfkit.compare(f)]
+    assert [g["model"] for g in got] == [w["model"] for w in want]
 
 
 def test_synth_is_cli_synth(cli, tmp_path):
