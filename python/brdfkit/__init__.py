@@ -120,6 +120,10 @@ def fit_many(
     """
     if errors not in ("raise", "return"):
         raise ParamError(f"parameter `errors`: `{errors}` is not one of raise|return")
+    if isinstance(inputs, (str, bytes, os.PathLike, SampleSet)):
+        raise TypeError("inputs: a list of paths or SampleSets, not a single input")
+    if isinstance(models, str):
+        raise TypeError("models: a list of model names, not a single string")
     out = _brdfkit._fit_many(list(inputs), list(models), **fit_options)
     results: List[Union[FitReport, Exception]] = [
         r if isinstance(r, FitReport) else _error(*r) for r in out

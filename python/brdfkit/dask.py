@@ -93,6 +93,10 @@ def fit_many(
     """
     if errors not in ("raise", "return"):
         raise ParamError(f"parameter `errors`: `{errors}` is not one of raise|return")
+    if isinstance(inputs, (str, bytes, os.PathLike, SampleSet)):
+        raise TypeError("inputs: a list of paths or SampleSets, not a single input")
+    if isinstance(models, str):
+        raise TypeError("models: a list of model names, not a single string")
     inputs = list(inputs)
     models = list(models)
     # Validates the settings (a ParamError before any task is sent).

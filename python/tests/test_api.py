@@ -326,3 +326,10 @@ def test_the_gil_is_released_during_a_fit():
     # With the GIL held for the fit this loop could not run while it lasts.
     assert dt > 0.05, "the fit was too quick to tell"
     assert ticks > 1000, f"only {ticks} iterations in {dt:.2f} s: the GIL was held"
+
+
+def test_fit_many_wants_lists(tables):
+    with pytest.raises(TypeError):
+        brdfkit.fit_many(tables["phong"], ["phong"])
+    with pytest.raises(TypeError):
+        brdfkit.fit_many([tables["phong"]], "phong")
