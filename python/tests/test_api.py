@@ -333,3 +333,15 @@ def test_fit_many_wants_lists(tables):
         brdfkit.fit_many(tables["phong"], ["phong"])
     with pytest.raises(TypeError):
         brdfkit.fit_many([tables["phong"]], "phong")
+
+
+def test_measured_cornell_table_fits_as_the_cli(cli):
+    from conftest import REPO
+
+    f = REPO.parent / "shared" / "data" / "cornell" / "krylon_blue.astm"
+    if not f.exists():
+        pytest.skip(f"{f} is absent: the measured cross-check is skipped")
+    for model in ("phong", "cook-torrance"):
+        want = cli.json("fit", f, "--model", model, "--max-theta", "80", "--json")
+        got = brdfkit.fit(str(f), model, max_theta_deg=80).to_dict()
+        same_numbers(without_timing(got), without_timing(want))
