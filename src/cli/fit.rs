@@ -18,10 +18,17 @@ Examples:
   brdfkit fit blue.binary --model phong --fix lobe=halfway --metric cosine --max-theta 80
   brdfkit fit chrome.binary --model cook-torrance --lobes 2 --fix d=ggx,g=smith
 
-FILE may be CSV, MERL .binary, ASTM .astm or EXR (detected by content and
-extension); `-` reads standard input (not EXR), and pipes work too. --fix takes options and fixed values (k=v,…), which are not optimised.
-Metrics: l2 (on R), cosine (on R·cos θi, solid-angle weighted), log
-(on ln(1 + R·cos θi)), relative. Solvers: brent (default), nelder-mead, lbfgs.")]
+FILE may be CSV, MERL .binary, ASTM .astm, RGL .bsdf or EXR (detected by
+content and extension); `-` reads standard input (not EXR), and pipes work too.
+--fix takes options and fixed values (k=v,…), which are not optimised; a bad
+name or value there is a usage error (exit 2).
+Metrics (each an integral over all direction pairs, estimated with the table's
+weights): l2 (on R); cosine (on R·cos θi: Ngan et al. 2005's cosine-weighted
+L2); log (on ln(1 + R·cos θi): Löw et al. 2012's E2); relative (on (R − y)/y).
+Solvers: brent (default; Brent per shape coordinate), nelder-mead, lbfgs.
+Standard errors: the sandwich covariance with a noise model (additive or
+multiplicative) fitted to the residuals; parameters the data cannot fix are
+listed as undetermined and have none.")]
 pub struct Args {
     /// The table to fit (`-`: standard input).
     file: PathBuf,

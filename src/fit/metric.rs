@@ -1,18 +1,33 @@
 //! Error metrics (DESIGN §7), selectable by name and reported by name.
 //!
-//! Each metric is a weighted least-squares error of a transformed residual:
+//! Each metric is an integral over all pairs (ωi, ωv) of both hemispheres
+//! (θi, θv ≤ `--max-theta` where given), estimated by the table's weights
+//! w_k (each row's measure: a MERL cell's exact solid-angle measure, 1 for
+//! a table without weights):
 //!
-//! | name | residual | reference |
+//! E = ∫∫ ρ(R, R_meas)² dωi dωv / ∫∫ dωi dωv ≈ Σ w_k ρ_k² / Σ w_k,
+//!
+//! and a fit reports the metric RMSE √E. The residual ρ of each metric:
+//!
+//! | name | ρ(R, y) | reference |
 //! |---|---|---|
-//! | `l2` | √w (R − y) | plain least squares on R |
-//! | `cosine` | √(w·Ω) cos θi (R − y) | Ngan et al. 2005 (Ω: the sample's solid-angle weight where the table carries one) |
-//! | `log` | √w (ln(1 + R cos θi) − ln(1 + y cos θi)) | Löw et al. 2012 |
-//! | `relative` | √w (R − y)/max(y, ε) | relative error, ε = 10⁻⁶·max y |
+//! | `l2` | R − y | plain least squares on R |
+//! | `cosine` | (R − y) cos θi | Ngan et al. 2005's cosine-weighted L2 (they cut θi, θv at 80°: `--max-theta 80`) |
+//! | `log` | ln(1 + R cos θi) − ln(1 + y cos θi) | Löw et al. 2012's E2: compresses the specular peak so diffuse part and tails count |
+//! | `relative` | (R − y)/max(y, ε) | relative error, ε = 10⁻⁶·max y |
 //!
-//! w is the table's weight column. All but `log` are linear in R, so the
-//! variable projection of the fitter is exact for them; for `log` the inner
-//! linear solve uses the first-order weights cos θi/(1 + y cos θi) and the
-//! final polish minimises the true log residual.
+//! Over a table that holds both orientations of every pair (a MERL-derived
+//! set), a reciprocal model's `cosine` term of a pair is
+//! (R − y)²(cos²θi + cos²θv). Löw et al.'s E1 weights the squared
+//! difference by cos θi as `cosine` does and differs from it only in the
+//! measure (the data's own sample density instead of the solid angle); with
+//! per-row measures as weights it is `cosine`, so brdfkit has no separate
+//! `low-e1`.
+//!
+//! All but `log` are linear in R, so the variable projection of the fitter
+//! is exact for them; for `log` the inner linear solve uses the first-order
+//! weights cos θi/(1 + y cos θi) and the final polish minimises the true log
+//! residual.
 
 use serde::{Deserialize, Serialize};
 
@@ -23,9 +38,9 @@ pub enum Metric {
     /// Least squares on R.
     #[default]
     L2,
-    /// Least squares on R·cos θi (solid-angle weighted through the weight column).
+    /// Ngan et al. 2005's cosine-weighted L2: least squares on R·cos θi.
     Cosine,
-    /// Least squares on ln(1 + R·cos θi).
+    /// Löw et al. 2012's E2: least squares on ln(1 + R·cos θi).
     Log,
     /// Least squares on (R − y)/y.
     Relative,
