@@ -50,7 +50,8 @@ Metrics: l2, cosine, log, relative. Solvers: brent, nelder-mead, lbfgs."))]
 pub struct Args {
     /// The table to fit (default: the bundled fixture).
     file: Option<PathBuf>,
-    /// Models to fit, comma-separated: lambert, phong, cook-torrance.
+    /// Models to fit, comma-separated: lambert, phong, cook-torrance,
+    /// blinn-phong, ward, ward-duer, ashikhmin-shirley, lafortune, low-abc.
     #[arg(
         long,
         value_delimiter = ',',

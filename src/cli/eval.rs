@@ -40,9 +40,14 @@ QUERIES file exits 1.
 
 Parameters: rho_d, rho_s, f, m, f0, eta, k (an RGB value is r:g:b) and the
 options lobe=mirror|halfway, norm=energy|none, d=beckmann|ggx,
-g=vcavity|smith|smith-correlated, fresnel=schlick|dielectric|conductor.")]
+g=vcavity|smith|smith-correlated, fresnel=schlick|dielectric|conductor.
+blinn-phong: rho_d, rho_s, n; ward, ward-duer: rho_d, rho_s, alpha;
+ashikhmin-shirley: rho_d, rho_s, n, f0, diffuse=lambert|coupled;
+lafortune: rho_d, rho_s, n and psi (or cxy and cz); low-abc: rho_d, rho_s,
+b, c, f0.")]
 pub struct Args {
-    /// Model: lambert, phong or cook-torrance.
+    /// Model: lambert, phong, cook-torrance, blinn-phong, ward, ward-duer,
+    /// ashikhmin-shirley, lafortune or low-abc.
     #[arg(long, required_unless_present = "data", conflicts_with = "data")]
     model: Option<String>,
     /// A tabulated table to evaluate instead of a model.

@@ -25,7 +25,8 @@ Metrics: l2 (on R), cosine (on R·cos θi, solid-angle weighted), log
 pub struct Args {
     /// The table to fit (`-`: standard input).
     file: PathBuf,
-    /// Model: lambert, phong or cook-torrance.
+    /// Model: lambert, phong, cook-torrance, blinn-phong, ward, ward-duer,
+    /// ashikhmin-shirley, lafortune or low-abc.
     #[arg(long)]
     model: String,
     /// Error metric: l2, cosine, log or relative.

@@ -24,7 +24,8 @@ A request that cannot fit in memory is refused before any work.
 Bad values (--samples 0, --noise -0.1, --outliers 2, --scheme grid, bad
 --params) are usage errors: exit 2.")]
 pub struct Args {
-    /// Model: lambert, phong or cook-torrance.
+    /// Model: lambert, phong, cook-torrance, blinn-phong, ward, ward-duer,
+    /// ashikhmin-shirley, lafortune or low-abc.
     #[arg(long)]
     model: String,
     /// Parameters and options, `k=v,k=v`.

@@ -4,17 +4,27 @@
 //! table ([`crate::bases::ParamSpec`]), `eval` and its bases for the fitter
 //! ([`crate::bases::FitModel`]); nothing else restates them.
 
+pub mod ashikhmin_shirley;
+pub mod blinn_phong;
 pub mod cook_torrance;
+pub mod lafortune;
 pub mod lambert;
+pub mod low_abc;
 pub mod params;
 pub mod phong;
 pub mod sum;
+pub mod ward;
 
+pub use ashikhmin_shirley::AshikhminShirley;
+pub use blinn_phong::BlinnPhong;
 pub use cook_torrance::{CookTorrance, Fresnel};
+pub use lafortune::Lafortune;
 pub use lambert::Lambert;
+pub use low_abc::LowAbc;
 pub use params::{Params, Value};
 pub use phong::{Lobe, Norm, Phong};
 pub use sum::Sum;
+pub use ward::{Ward, WardDuer};
 
 pub use crate::fresnel::FresnelKind;
 pub use crate::microfacet::{Distribution, Masking};
@@ -35,6 +45,18 @@ pub enum ModelKind {
     Phong,
     /// [`CookTorrance`].
     CookTorrance,
+    /// [`BlinnPhong`].
+    BlinnPhong,
+    /// [`Ward`].
+    Ward,
+    /// [`WardDuer`].
+    WardDuer,
+    /// [`AshikhminShirley`].
+    AshikhminShirley,
+    /// [`Lafortune`].
+    Lafortune,
+    /// [`LowAbc`].
+    LowAbc,
 }
 
 /// Something done with a model type: the one place that maps a
@@ -48,10 +70,16 @@ pub trait ModelVisitor {
 
 impl ModelKind {
     /// Every family, in the order reports list them.
-    pub const ALL: [ModelKind; 3] = [
+    pub const ALL: [ModelKind; 9] = [
         ModelKind::Lambert,
         ModelKind::Phong,
         ModelKind::CookTorrance,
+        ModelKind::BlinnPhong,
+        ModelKind::Ward,
+        ModelKind::WardDuer,
+        ModelKind::AshikhminShirley,
+        ModelKind::Lafortune,
+        ModelKind::LowAbc,
     ];
 
     /// Runs `v` with this family's model type.
@@ -60,10 +88,18 @@ impl ModelKind {
             ModelKind::Lambert => v.visit::<Lambert>(),
             ModelKind::Phong => v.visit::<Phong>(),
             ModelKind::CookTorrance => v.visit::<CookTorrance>(),
+            ModelKind::BlinnPhong => v.visit::<BlinnPhong>(),
+            ModelKind::Ward => v.visit::<Ward>(),
+            ModelKind::WardDuer => v.visit::<WardDuer>(),
+            ModelKind::AshikhminShirley => v.visit::<AshikhminShirley>(),
+            ModelKind::Lafortune => v.visit::<Lafortune>(),
+            ModelKind::LowAbc => v.visit::<LowAbc>(),
         }
     }
 
-    /// The command-line name: `lambert`, `phong`, `cook-torrance`.
+    /// The command-line name: `lambert`, `phong`, `cook-torrance`,
+    /// `blinn-phong`, `ward`, `ward-duer`, `ashikhmin-shirley`, `lafortune`,
+    /// `low-abc`.
     #[must_use]
     pub fn name(self) -> &'static str {
         self.params_and_name().1
@@ -129,6 +165,18 @@ pub enum Material {
     Phong(Phong),
     /// A Cook–Torrance BRDF.
     CookTorrance(CookTorrance),
+    /// A Blinn–Phong BRDF (Ngan's normalisation).
+    BlinnPhong(BlinnPhong),
+    /// A Ward BRDF.
+    Ward(Ward),
+    /// A Ward BRDF with Dür's normalisation.
+    WardDuer(WardDuer),
+    /// An Ashikhmin–Shirley BRDF.
+    AshikhminShirley(AshikhminShirley),
+    /// A Lafortune lobe.
+    Lafortune(Lafortune),
+    /// Löw et al.'s smooth-surface ABC model.
+    LowAbc(LowAbc),
     /// A sum of materials (a model with several specular lobes).
     Sum(Sum),
 }
@@ -148,6 +196,36 @@ impl From<CookTorrance> for Material {
         Material::CookTorrance(m)
     }
 }
+impl From<BlinnPhong> for Material {
+    fn from(m: BlinnPhong) -> Self {
+        Material::BlinnPhong(m)
+    }
+}
+impl From<Ward> for Material {
+    fn from(m: Ward) -> Self {
+        Material::Ward(m)
+    }
+}
+impl From<WardDuer> for Material {
+    fn from(m: WardDuer) -> Self {
+        Material::WardDuer(m)
+    }
+}
+impl From<AshikhminShirley> for Material {
+    fn from(m: AshikhminShirley) -> Self {
+        Material::AshikhminShirley(m)
+    }
+}
+impl From<Lafortune> for Material {
+    fn from(m: Lafortune) -> Self {
+        Material::Lafortune(m)
+    }
+}
+impl From<LowAbc> for Material {
+    fn from(m: LowAbc) -> Self {
+        Material::LowAbc(m)
+    }
+}
 
 impl Material {
     /// The family (of the first part, for a sum).
@@ -157,6 +235,12 @@ impl Material {
             Material::Lambert(_) => ModelKind::Lambert,
             Material::Phong(_) => ModelKind::Phong,
             Material::CookTorrance(_) => ModelKind::CookTorrance,
+            Material::BlinnPhong(_) => ModelKind::BlinnPhong,
+            Material::Ward(_) => ModelKind::Ward,
+            Material::WardDuer(_) => ModelKind::WardDuer,
+            Material::AshikhminShirley(_) => ModelKind::AshikhminShirley,
+            Material::Lafortune(_) => ModelKind::Lafortune,
+            Material::LowAbc(_) => ModelKind::LowAbc,
             Material::Sum(s) => s.parts().first().map_or(ModelKind::Lambert, Material::kind),
         }
     }
@@ -207,6 +291,12 @@ impl Material {
             Material::Lambert(m) => m,
             Material::Phong(m) => m,
             Material::CookTorrance(m) => m,
+            Material::BlinnPhong(m) => m,
+            Material::Ward(m) => m,
+            Material::WardDuer(m) => m,
+            Material::AshikhminShirley(m) => m,
+            Material::Lafortune(m) => m,
+            Material::LowAbc(m) => m,
             Material::Sum(m) => m,
         }
     }
@@ -220,6 +310,12 @@ impl Material {
             Material::Lambert(m) => named(m.param_values()),
             Material::Phong(m) => named(m.param_values()),
             Material::CookTorrance(m) => named(m.param_values()),
+            Material::BlinnPhong(m) => named(m.param_values()),
+            Material::Ward(m) => named(m.param_values()),
+            Material::WardDuer(m) => named(m.param_values()),
+            Material::AshikhminShirley(m) => named(m.param_values()),
+            Material::Lafortune(m) => named(m.param_values()),
+            Material::LowAbc(m) => named(m.param_values()),
             Material::Sum(s) => s.param_values(),
         }
     }
