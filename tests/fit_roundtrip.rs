@@ -345,15 +345,23 @@ fn outliers_bias_l2_as_predicted() {
 
 #[test]
 fn each_model_wins_on_its_own_data() {
+    // Lafortune with (Cxy, Cz) = (−1, 1) is Phong's mirror lobe exactly: it
+    // ties with Phong on Phong's data, so it is left out of the margin check
     let cases = [
         (
             "cook-torrance",
             "rho_d=0.2,rho_s=0.6,m=0.25,f0=0.1",
             ModelKind::CookTorrance,
+            &[][..],
         ),
-        ("phong", "rho_d=0.2,rho_s=0.6,f=40", ModelKind::Phong),
+        (
+            "phong",
+            "rho_d=0.2,rho_s=0.6,f=40",
+            ModelKind::Phong,
+            &[ModelKind::Lafortune][..],
+        ),
     ];
-    for (model, params, winner) in cases {
+    for (model, params, winner, equivalent) in cases {
         let truth = Material::from_args(model, params).unwrap();
         let s = table(&truth, 10_000, 8, synth::Noise::default(), None);
         let ranked = brdfkit::fit::compare(
@@ -372,7 +380,11 @@ fn each_model_wins_on_its_own_data() {
                 .map(|r| (r.model, r.error.metric_rmse))
                 .collect::<Vec<_>>()
         );
-        assert!(ranked[0].error.metric_rmse < 1e-3 * ranked[1].error.metric_rmse);
+        let others: Vec<_> = ranked[1..]
+            .iter()
+            .filter(|r| !equivalent.contains(&r.model))
+            .collect();
+        assert!(ranked[0].error.metric_rmse < 1e-3 * others[0].error.metric_rmse);
     }
 }
 

@@ -52,6 +52,7 @@ fn reciprocity_extremes_and_batch() {
         check_reciprocal(&m);
         check_extremes(&m);
         check_batch(&m);
+        check_json(&m);
     }
     // n = 10⁶ at the peak and just off it: finite, the peak exact
     let m = bp(0.0, 1.0, 1e6);

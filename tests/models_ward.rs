@@ -61,6 +61,7 @@ fn reciprocity_extremes_and_batch() {
             check_reciprocal(&m);
             check_extremes(&m);
             check_batch(&m);
+            check_json(&m);
         }
         // α = 10⁻³ at the peak: 1/(4πα²) exactly; off the peak an exact 0
         let m = ward(model, 0.0, 1.0, 1e-3);

@@ -417,3 +417,14 @@ pub fn albedo_h_at(
     let f = half_vector_integral(&g, wi, sigma, fine);
     (f, (f - c).abs() + ROUNDING * f.abs().max(1.0))
 }
+
+/// The material survives a JSON round trip and keeps its model name.
+pub fn check_json(m: &Material) {
+    let j = serde_json::to_string(m).unwrap();
+    let back: Material = serde_json::from_str(&j).unwrap();
+    assert_eq!(&back, m, "{j}");
+    assert!(
+        j.contains(&format!("\"model\":\"{}\"", m.kind().name())),
+        "{j}"
+    );
+}
