@@ -26,7 +26,9 @@ fn ok(o: &Output, what: &str) -> String {
 }
 
 /// (model, truth, parameters to recover)
-const CASES: [(&str, &str, &[(&str, f64)]); 6] = [
+type Case = (&'static str, &'static str, &'static [(&'static str, f64)]);
+
+const CASES: [Case; 6] = [
     (
         "blinn-phong",
         "rho_d=0.3,rho_s=0.4,n=60",
@@ -139,7 +141,7 @@ fn synth_fit_eval_for_every_model() {
         let fitted: Material =
             serde_json::from_value(serde_json::json!({"model": j["model"], "params": j["params"]}))
                 .unwrap();
-        for (ti, tv, pv) in [(0.0, 0.0, 0.0), (0.5, 0.5, 3.14159), (0.3, 1.2, 2.5)] {
+        for (ti, tv, pv) in [(0.0, 0.0, 0.0), (0.5, 0.5, 3.1), (0.3, 1.2, 2.5)] {
             let (a, b) = (
                 fitted.eval(550.0, 0.0, ti, pv, tv),
                 truth.eval(550.0, 0.0, ti, pv, tv),

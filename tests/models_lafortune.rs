@@ -181,6 +181,8 @@ fn analytic_gradient_matches_differences() {
 }
 
 #[test]
+// 0.7071 is a quadrature value (≈ cos 45° for a sharp lobe), not 1/√2 itself
+#[allow(clippy::approx_constant)]
 fn lobe_albedo_as_stated() {
     for (cxy, cz, n, rows) in [
         (
