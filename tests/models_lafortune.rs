@@ -148,6 +148,30 @@ fn eval_goes_through_the_fitters_bases() {
 }
 
 #[test]
+fn reach_bounds_the_lobe_for_every_direction() {
+    // the fitter skips pairs by reach·n: the bound lobe ≤ N·e^(−n·reach)
+    // must hold whatever ψ
+    let pairs = random_pairs(17, 2000);
+    for k in 0..pairs.len() {
+        let (wi, wv) = (pairs.wi(k), pairs.wv(k));
+        if wi.z <= 0.0 || wv.z <= 0.0 {
+            continue;
+        }
+        let g = Lafortune::geom(&(), wi, wv);
+        let reach = Lafortune::reach(&(), &g);
+        for i in 0..=40 {
+            let psi = -PI + 2.0 * PI * i as f64 / 40.0;
+            for n in [1.0, 30.0, 1e3] {
+                let v = Lafortune::lobe(&(), &g, &Lafortune::prepare(&(), &[psi, n]))[0];
+                let bound = (n + 2.0) / (2.0 * PI) * (-n * reach).exp();
+                assert!(v <= bound * (1.0 + 1e-12), "ψ={psi} n={n}: {v} > {bound}");
+            }
+        }
+    }
+    assert_eq!(Lafortune::sharpness(&(), &[0.3, 77.0]), 77.0);
+}
+
+#[test]
 fn analytic_gradient_matches_differences() {
     let pairs = random_pairs(21, 400);
     for shape in [[-0.7, 30.0], [-1.1, 12.0], [0.4, 5.0], [-0.2, 300.0]] {

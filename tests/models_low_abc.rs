@@ -107,6 +107,41 @@ fn eval_goes_through_the_fitters_bases() {
 }
 
 #[test]
+fn analytic_gradient_matches_differences() {
+    let pairs = random_pairs(21, 400);
+    for shape in [[50.0, 1.2], [2e4, 0.7], [0.3, 1.0 + 1e-6], [1e6, 4.0]] {
+        let at = |s: [f64; 2], g: &<LowAbc as FitModel>::Geom| {
+            LowAbc::lobe(&(), g, &LowAbc::prepare(&(), &s))
+        };
+        for k in 0..pairs.len() {
+            let (wi, wv) = (pairs.wi(k), pairs.wv(k));
+            if wi.z <= 0.0 || wv.z <= 0.0 {
+                continue;
+            }
+            let g = LowAbc::geom(&(), wi, wv);
+            let mut grad = [[0.0; 2]; 2];
+            let v = LowAbc::lobe_grad(&(), &g, &shape, &mut grad);
+            let h = 1e-6;
+            for j in 0..2 {
+                let (mut up, mut dn) = (shape, shape);
+                up[j] *= f64::exp(h);
+                dn[j] *= f64::exp(-h);
+                let (a, b) = (at(up, &g), at(dn, &g));
+                for part in 0..2 {
+                    let d = (a[part] - b[part]) / (2.0 * h);
+                    let scale = v[part].abs().max(1e-300) * (1.0 + shape[1] * 30.0);
+                    assert!(
+                        (grad[j][part] - d).abs() < 1e-5 * scale,
+                        "{shape:?} j={j}: {} vs {d}",
+                        grad[j][part]
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
 fn lobe_albedo_as_stated() {
     for (b, c, rows) in [
         (

@@ -36,8 +36,10 @@
 //! | 100 | 0.9612 | 0.9018 | 0.6598 |
 //! | 1000 | 0.9960 | 0.9728 | 0.8556 |
 //!
-//! (For a sharp lobe near normal incidence (n + 1)/(8π)·cosⁿθh/((ωi·ĥ)·cos θi)
-//! maps to albedo ≈ 1; at grazing angles the horizon cuts the lobe.)
+//! Over half vectors the albedo is (n + 1)/(2π)·∫cosⁿθh·min(1, cos θv/cos θi) dωh
+//! (dωv = 4 (ωi·ĥ) dωh): ≈ 1 for a sharp lobe, never above 1; below 1
+//! towards grazing incidence, where cos θv varies across the lobe and the
+//! min is < 1 on half of it.
 //!
 //! Reciprocal: ωi·ĥ = ωv·ĥ, and cos θh, max(cos θi, cos θv) are symmetric
 //! (the coupled diffuse term is symmetric too).

@@ -363,6 +363,22 @@ impl FitModel for Lafortune {
         [v, 0.0]
     }
 
+    /// −ln(|p| + |q|), a bound for every direction: with
+    /// max(|Cxy|, |Cz|) = 1 the generalised cosine is ≤ |p| + |q|, so the
+    /// lobe is ≤ (n + 2)/(2π)·e^(−n·reach). +∞ where p = q = 0.
+    fn reach(_: &(), g: &LafortuneGeom) -> f64 {
+        let s = g.0.abs() + g.1.abs();
+        if s == 0.0 {
+            f64::INFINITY
+        } else {
+            -s.ln().min(0.0)
+        }
+    }
+
+    fn sharpness(_: &(), shape: &[f64]) -> f64 {
+        shape[1]
+    }
+
     fn assemble(
         _: &(),
         rho_d: Spectrum,

@@ -47,8 +47,12 @@
 //!
 //! Reciprocal: f and ωi·ĥ are symmetric in ωi and ωv.
 //!
-//! Numerics: S = exp(−C ln(1 + B f²)) with `ln_1p`, finite and ≥ 0 for every
-//! accepted B, C; E(B, C) through `expm1` (no cancellation near C = 1).
+//! Numerics: S = exp(−C ln(1 + B f²)) with [`crate::fastmath`]'s
+//! vectorisable exp and ln (an absolute error of 10⁻¹⁶ in the logarithm is a
+//! relative error of C·10⁻¹⁶ in S), finite and ≥ 0 for every accepted B, C;
+//! E(B, C) through `ln_1p` and `expm1` (no cancellation near C = 1). The
+//! lobe's tail is polynomial, so no pair is ever skipped as out of reach
+//! ([`FitModel::reach`] = 0): every evaluation visits the whole table.
 
 use crate::bases::{eval_pair, FitModel, Fixed, ModelValue, ParamSpec, Role};
 use crate::brdf::{Brdf, DirectionPairsRef};
@@ -201,12 +205,28 @@ pub struct LowAbcGeom {
     on: f64,
 }
 
-/// B, C and N(B, C).
+/// B, C, N(B, C) and the derivatives of ln N in ln B and ln C.
 #[derive(Debug, Clone, Copy)]
 pub struct LowAbcPrepared {
     b: f64,
     c: f64,
     norm: f64,
+    dln_norm: [f64; 2],
+}
+
+/// ∂ln E/∂ln B and ∂ln E/∂ln C, from ln E = ln L + ln r(x) − ln B with
+/// L = ln(1 + B), x = (1 − C)L, r(x) = (eˣ − 1)/x and
+/// r'/r = 1/(1 − e^−x) − 1/x (1/2 + x/12 near 0).
+fn dln_e(b: f64, c: f64) -> [f64; 2] {
+    let l = b.ln_1p();
+    let x = (1.0 - c) * l;
+    let rr = if x.abs() < 1e-4 {
+        0.5 + x / 12.0
+    } else {
+        1.0 / (-(-x).exp_m1()) - 1.0 / x
+    };
+    let db = b / (1.0 + b);
+    [db / l + rr * (1.0 - c) * db - 1.0, -rr * c * l]
 }
 
 impl FitModel for LowAbc {
@@ -242,18 +262,33 @@ impl FitModel for LowAbc {
     #[inline(always)]
     fn prepare(_: &(), shape: &[f64]) -> LowAbcPrepared {
         let (b, c) = (shape[0], shape[1]);
+        let [eb, ec] = dln_e(b, c);
         LowAbcPrepared {
             b,
             c,
             norm: 1.0 / (PI * normal_albedo_integral(b, c)),
+            dln_norm: [-eb, -ec],
         }
     }
 
     /// N·S(f)·[(1 − c)⁵, 1 − (1 − c)⁵].
     #[inline(always)]
     fn lobe(_: &(), g: &LowAbcGeom, p: &LowAbcPrepared) -> [f64; 2] {
-        let s = g.on * p.norm * (-p.c * (p.b * g.f2).ln_1p()).exp();
+        let s = g.on * p.norm * crate::fastmath::exp(-p.c * crate::fastmath::ln(1.0 + p.b * g.f2));
         [s * g.fr, s * (1.0 - g.fr)]
+    }
+
+    /// Both parts scale alike: ∂/∂ln B = lobe·(∂ln N/∂ln B − C·Bf²/(1 + Bf²)),
+    /// ∂/∂ln C = lobe·(∂ln N/∂ln C − C·ln(1 + Bf²)).
+    fn lobe_grad(o: &(), g: &LowAbcGeom, shape: &[f64], grad: &mut [[f64; 2]]) -> [f64; 2] {
+        let p = Self::prepare(o, shape);
+        let v = Self::lobe(o, g, &p);
+        let x = p.b * g.f2;
+        let db = p.dln_norm[0] - p.c * x / (1.0 + x);
+        let dc = p.dln_norm[1] - p.c * x.ln_1p();
+        grad[0] = [v[0] * db, v[1] * db];
+        grad[1] = [v[0] * dc, v[1] * dc];
+        v
     }
 
     fn assemble(
