@@ -32,7 +32,8 @@ listed as undetermined and have none.")]
 pub struct Args {
     /// The table to fit (`-`: standard input).
     file: PathBuf,
-    /// Model: lambert, phong or cook-torrance.
+    /// Model: lambert, phong, cook-torrance, blinn-phong, ward, ward-duer,
+    /// ashikhmin-shirley, lafortune or low-abc.
     #[arg(long)]
     model: String,
     /// Error metric: l2, cosine, log or relative.
