@@ -42,6 +42,7 @@
 // iterator zips of five slices would read worse.
 #![allow(clippy::needless_range_loop)]
 
+pub mod albedo;
 pub mod bases;
 pub mod brdf;
 pub mod colour;
