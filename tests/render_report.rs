@@ -254,3 +254,60 @@ fn report_of_real_fits() {
     assert!(text.contains("| 1 | phong |"), "{text}");
     assert!(text.contains("scattered sample table"));
 }
+
+#[test]
+fn report_shows_the_fits_albedo_and_flags_energy_creation() {
+    use brdfkit::albedo::{AlbedoTable, REPORT_ANGLES_DEG};
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("rep");
+    let truth = Material::from_args("phong", "rho_d=0.2:0.3:0.4,rho_s=0.5,f=40").unwrap();
+    let samples = data(&truth);
+    let with_albedo = |model: &str, params: &str, err: f64| {
+        let mut r = report(model, params, "brent", err);
+        r.albedo = Some(AlbedoTable::of_material(&r.material, &REPORT_ANGLES_DEG));
+        r
+    };
+    let reports = vec![
+        with_albedo("lambert", "rho_d=0.25", 0.3),
+        with_albedo(
+            "phong",
+            "rho_d=0.5:0.3:0.2,rho_s=1,f=1,lobe=halfway,norm=none",
+            0.01,
+        ),
+    ];
+    let md = write_compare_report_with(
+        &out,
+        &samples,
+        Some(truth.as_brdf()),
+        &reports,
+        &small(),
+        &mut |_, _, _| {},
+    )
+    .unwrap();
+    let text = std::fs::read_to_string(&md).unwrap();
+    assert!(text.contains("## Energy"), "{text}");
+    assert!(
+        text.contains("| fit | a(0°) | a(30°) | a(60°) | a(80°) | ± bound |"),
+        "{text}"
+    );
+    // Lambert: exactly ρd at every angle
+    assert!(
+        text.contains("| lambert / brent | 0.2500 | 0.2500 | 0.2500 | 0.2500 |"),
+        "{text}"
+    );
+    // the raw Phong creates energy at normal incidence, in every channel
+    let row = text
+        .lines()
+        .find(|l| l.starts_with("| phong / brent | "))
+        .unwrap();
+    assert!(row.contains("(> 1)"), "{row}");
+    assert!(
+        text.contains("Above 1 — the fit creates energy — for: phong / brent."),
+        "{text}"
+    );
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(
+        html.contains("<h2>Energy</h2>") && html.contains("(&gt; 1)"),
+        "{html}"
+    );
+}

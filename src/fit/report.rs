@@ -107,6 +107,12 @@ pub struct FitReport {
     /// Parameters the data do not determine (e.g. `f` when ρs = 0).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub undetermined: Vec<String>,
+    /// The fitted material's directional albedo per channel at θi = 0°,
+    /// 30°, 60°, 80° ([`crate::albedo::REPORT_ANGLES_DEG`]) with error
+    /// bounds, and a note where it exceeds 1 (absent in reports written
+    /// before it existed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub albedo: Option<crate::albedo::AlbedoTable>,
     /// Number of samples (direction pairs) fitted.
     pub samples: usize,
     /// The fitted model, ready to evaluate.

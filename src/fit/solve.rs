@@ -307,6 +307,11 @@ pub(crate) fn fit_steps<M: FitModel + Into<Material>>(
         colours: super::report::colours(&material, samples.channels()),
         notes,
         undetermined,
+        albedo: Some(crate::albedo::AlbedoTable::new(
+            &material,
+            samples.channels(),
+            &crate::albedo::REPORT_ANGLES_DEG,
+        )),
         samples: samples.len(),
         material,
     };

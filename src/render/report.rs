@@ -668,6 +668,62 @@ impl Doc<'_> {
             .unwrap_or_default()
     }
 
+    /// The energy table: a header row (fit, then one column per incidence
+    /// angle) and one row per fit with its directional albedo — the value,
+    /// or the range over the channels — marked where it exceeds 1.
+    fn energy_rows(&self) -> Option<(Vec<String>, Vec<Vec<String>>)> {
+        let first = self.ranked.iter().find_map(|r| r.albedo.as_ref())?;
+        let mut head = vec!["fit".to_string()];
+        head.extend(first.rows.iter().map(|r| format!("a({}°)", r.theta_deg)));
+        head.push("± bound".into());
+        let rows = self
+            .ranked
+            .iter()
+            .filter_map(|r| r.albedo.as_ref().map(|a| (r, a)))
+            .map(|(r, a)| {
+                let mut row = vec![fit_label(r)];
+                let mut bound = 0.0f64;
+                for ar in &a.rows {
+                    let lo = ar.albedo.iter().copied().fold(f64::INFINITY, f64::min);
+                    let hi = ar.albedo.iter().copied().fold(0.0, f64::max);
+                    bound = ar.error.iter().copied().fold(bound, f64::max);
+                    let mut cell = if ar.albedo.len() > 1 && hi - lo > 5e-5 {
+                        format!("{lo:.4}–{hi:.4}")
+                    } else {
+                        format!("{hi:.4}")
+                    };
+                    if ar.albedo.iter().zip(&ar.error).any(|(v, e)| v - e > 1.0) {
+                        cell.push_str(" (> 1)");
+                    }
+                    row.push(cell);
+                }
+                row.push(format!("{bound:.1e}"));
+                row
+            })
+            .collect();
+        Some((head, rows))
+    }
+
+    /// The sentence under the energy table.
+    fn energy_text(&self) -> String {
+        let over: Vec<String> = self
+            .ranked
+            .iter()
+            .filter(|r| r.albedo.as_ref().is_some_and(|a| !a.notes.is_empty()))
+            .map(fit_label)
+            .collect();
+        let mut t = "Directional albedo a(θi) = ∫ R cos θv dωv of each fitted material (the range over the channels where they differ), by quadrature around the lobe's peak; the bound is the difference of two resolutions plus 1e-9 of the value.".to_string();
+        if over.is_empty() {
+            t.push_str(" No fit reflects more energy than it receives.");
+        } else {
+            t.push_str(&format!(
+                " Above 1 — the fit creates energy — for: {}.",
+                over.join(", ")
+            ));
+        }
+        t
+    }
+
     fn angles_text(&self) -> String {
         self.angles
             .iter()
@@ -693,6 +749,16 @@ impl Doc<'_> {
             s,
             "\nRank by metric RMSE. RMSE and max abs error are on R in 1/sr; relative RMSE is RMSE over the RMS of the data.\n"
         );
+        if let Some((head, rows)) = self.energy_rows() {
+            let _ = writeln!(s, "## Energy\n");
+            let _ = writeln!(s, "| {} |", head.join(" | "));
+            let _ = writeln!(s, "|{}", "---|".repeat(head.len()));
+            for row in rows {
+                let cells: Vec<String> = row.iter().map(|c| md_escape(c)).collect();
+                let _ = writeln!(s, "| {} |", cells.join(" | "));
+            }
+            let _ = writeln!(s, "\n{}\n", self.energy_text());
+        }
         let _ = writeln!(s, "## Error against run time\n");
         let _ = writeln!(
             s,
@@ -783,6 +849,21 @@ impl Doc<'_> {
             let _ = writeln!(s, "</tr>");
         }
         let _ = writeln!(s, "</table>\n<p>Rank by metric RMSE. RMSE and max abs error are on R in 1/sr; relative RMSE is RMSE over the RMS of the data.</p>");
+        if let Some((head, rows)) = self.energy_rows() {
+            let _ = writeln!(s, "<h2>Energy</h2>\n<table><tr>");
+            for h in &head {
+                let _ = write!(s, "<th>{}</th>", html_escape(h));
+            }
+            let _ = writeln!(s, "</tr>");
+            for row in rows {
+                let _ = write!(s, "<tr>");
+                for c in row {
+                    let _ = write!(s, "<td>{}</td>", html_escape(&c));
+                }
+                let _ = writeln!(s, "</tr>");
+            }
+            let _ = writeln!(s, "</table>\n<p>{}</p>", html_escape(&self.energy_text()));
+        }
         let _ = writeln!(s, "<h2>Error against run time</h2>");
         let _ = writeln!(
             s,
