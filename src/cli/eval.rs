@@ -18,8 +18,13 @@ Examples:
   brdfkit eval --model phong --params rho_d=0.3,rho_s=0.5,f=50 queries.csv
   brdfkit eval --model cook-torrance \\
       --params rho_d=0,rho_s=1,m=0.2,d=ggx,g=smith,fresnel=conductor,eta=0.2,k=3 queries.csv
+  brdfkit eval --material fit.json queries.csv
   brdfkit eval --data blue-metallic-paint.binary queries.csv
   brdfkit eval --data acrylic.bsdf queries.csv
+
+--material evaluates the material in a JSON file: a material
+({\"model\": \"phong\", \"params\": {...}}) or the output of `brdfkit fit --json`
+(its \"material\" field), with the same output as --model.
 
 --data evaluates a tabulated table (MERL .binary, RGL .bsdf, UTIA, EXR) as the
 library's tabulated Brdf does (MERL: trilinear; RGL: Mitsuba 3's measured
@@ -43,8 +48,11 @@ options lobe=mirror|halfway, norm=energy|none, d=beckmann|ggx,
 g=vcavity|smith|smith-correlated, fresnel=schlick|dielectric|conductor.")]
 pub struct Args {
     /// Model: lambert, phong or cook-torrance.
-    #[arg(long, required_unless_present = "data", conflicts_with = "data")]
+    #[arg(long, required_unless_present_any = ["data", "material"], conflicts_with_all = ["data", "material"])]
     model: Option<String>,
+    /// A material JSON file (or a `fit --json` report) to evaluate.
+    #[arg(long, value_name = "MAT.json", conflicts_with_all = ["data", "params"])]
+    material: Option<PathBuf>,
     /// A tabulated table to evaluate instead of a model.
     #[arg(long, value_name = "TABLE")]
     data: Option<PathBuf>,
@@ -77,6 +85,11 @@ fn target(args: &Args) -> anyhow::Result<(Box<dyn Brdf>, bool)> {
         let b =
             load_brdf_with(path, &opts).with_context(|| format!("reading {}", path.display()))?;
         return Ok((b, rgb));
+    }
+    if let Some(path) = &args.material {
+        let material = super::render::read_material(path)?;
+        let rgb = material.is_rgb();
+        return Ok((Box::new(material), rgb));
     }
     let model = args.model.as_deref().unwrap_or_default();
     let material = Material::from_args(model, &args.params)

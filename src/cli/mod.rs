@@ -2,6 +2,7 @@
 
 use clap::{Parser, Subcommand};
 
+mod albedo;
 mod color;
 mod compare;
 mod eval;
@@ -93,6 +94,8 @@ enum Command {
     Render(render::Args),
     /// Convert a colour between RGB, HSV, CMY(K), XYZ and spectra.
     Color(color::Args),
+    /// Print a material's directional albedo per channel (the energy check).
+    Albedo(albedo::Args),
 }
 
 /// Parses the command line.
@@ -109,5 +112,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Compare(a) => compare::run(a),
         Command::Render(a) => render::run(a),
         Command::Color(a) => color::run(a),
+        Command::Albedo(a) => albedo::run(a),
     }
 }

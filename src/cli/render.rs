@@ -90,7 +90,7 @@ fn image_paths(out: &Path) -> anyhow::Result<(PathBuf, PathBuf)> {
 /// (the output of `brdfkit fit --json`, whose top-level `params` may hold
 /// per-wavelength arrays), else the object itself. A malformed sampled
 /// spectrum is reported with the parameter's name.
-fn parse_material(text: &str) -> anyhow::Result<Material> {
+pub(super) fn parse_material(text: &str) -> anyhow::Result<Material> {
     let v: serde_json::Value = serde_json::from_str(text)?;
     let m = match v.get("material") {
         Some(m) if m.is_object() => m.clone(),
@@ -105,6 +105,15 @@ fn parse_material(text: &str) -> anyhow::Result<Material> {
         }
     }
     Ok(serde_json::from_value(m)?)
+}
+
+/// The material in the file `path` ([`parse_material`]; `-` reads standard
+/// input); errors name the file.
+pub(super) fn read_material(path: &Path) -> anyhow::Result<Material> {
+    let bytes = brdfkit::measured::read_input(path)?;
+    let text = String::from_utf8(bytes)
+        .map_err(|_| anyhow::anyhow!("{}: not UTF-8 text", path.display()))?;
+    parse_material(&text).with_context(|| format!("{}: not a material", path.display()))
 }
 
 /// Runs `brdfkit render`.
