@@ -3,6 +3,7 @@
 use clap::{Parser, Subcommand};
 
 mod batch;
+mod albedo;
 mod color;
 mod compare;
 mod eval;
@@ -96,6 +97,8 @@ enum Command {
     Color(color::Args),
     /// Fit many inputs with many models into a resumable JSON-lines file.
     Batch(batch::Args),
+    /// Print a material's directional albedo per channel (the energy check).
+    Albedo(albedo::Args),
 }
 
 /// Parses the command line.
@@ -113,5 +116,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Render(a) => render::run(a),
         Command::Color(a) => color::run(a),
         Command::Batch(a) => batch::run(a),
+        Command::Albedo(a) => albedo::run(a),
     }
 }

@@ -339,6 +339,11 @@ pub(crate) fn fit_steps<M: FitModel + Into<Material>>(
         notes,
         undetermined,
         uncertainty,
+        albedo: Some(crate::albedo::AlbedoTable::new(
+            &material,
+            samples.channels(),
+            &crate::albedo::REPORT_ANGLES_DEG,
+        )),
         samples: samples.len(),
         material,
     };
