@@ -61,6 +61,8 @@ pub mod spectrum;
 pub mod fit;
 #[cfg(feature = "render")]
 pub mod render;
+#[cfg(feature = "view")]
+pub mod view;
 
 pub use brdf::{Brdf, DirectionPairs, DirectionPairsRef};
 pub use error::{Error, Result};

@@ -8,6 +8,7 @@ mod eval;
 mod fit;
 mod render;
 mod synth;
+mod view;
 
 /// An error in how the command was called (exit code 2).
 #[derive(Debug)]
@@ -93,6 +94,8 @@ enum Command {
     Render(render::Args),
     /// Convert a colour between RGB, HSV, CMY(K), XYZ and spectra.
     Color(color::Args),
+    /// Serve an interactive explorer of tables and their fits on 127.0.0.1.
+    View(view::Args),
 }
 
 /// Parses the command line.
@@ -109,5 +112,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Compare(a) => compare::run(a),
         Command::Render(a) => render::run(a),
         Command::Color(a) => color::run(a),
+        Command::View(a) => view::run(a),
     }
 }

@@ -84,13 +84,7 @@ fn write_figure(fig: &impl Figure, stem: &Path, force: bool) -> Result<Vec<PathB
     }
     let text = font::ensure_font();
     let (w, h) = fig.size();
-    let mut s = String::new();
-    {
-        let root = SVGBackend::with_string(&mut s, (w, h)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| plot_err(&svg, e))?;
-        fig.draw(&root, text).map_err(|e| plot_err(&svg, e))?;
-        root.present().map_err(|e| plot_err(&svg, e))?;
-    }
+    let s = figure_svg(fig, text).map_err(|e| plot_err(&svg, e))?;
     crate::io::write_new_bytes(&svg, force, s.as_bytes())?;
     let mut buf = vec![255u8; w as usize * h as usize * 3];
     {
@@ -103,6 +97,19 @@ fn write_figure(fig: &impl Figure, stem: &Path, force: bool) -> Result<Vec<PathB
         encode_png_rgb8(wr, &png, w as usize, h as usize, &buf)
     })?;
     Ok(vec![svg, png])
+}
+
+/// `fig` as SVG text (white background).
+fn figure_svg(fig: &impl Figure, text: bool) -> Result<String, String> {
+    let (w, h) = fig.size();
+    let mut s = String::new();
+    {
+        let root = SVGBackend::with_string(&mut s, (w, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        fig.draw(&root, text)?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    Ok(s)
 }
 
 #[cfg(feature = "fit")]
@@ -284,6 +291,22 @@ pub fn final_error_vs_time(
         stem,
         force,
     )
+}
+
+#[cfg(feature = "fit")]
+/// The plot of [`error_vs_time`] as SVG text, in memory (for `brdfkit view`).
+///
+/// # Errors
+/// [`Error::Data`] when plotters fails (no finite point to draw, say).
+pub fn error_vs_time_svg(reports: &[FitReport]) -> Result<String> {
+    figure_svg(
+        &ErrorTimeFigure {
+            reports,
+            traces: true,
+        },
+        font::ensure_font(),
+    )
+    .map_err(|e| Error::Data(format!("error-against-time plot: {e}")))
 }
 
 /// One incidence-plane slice at a fixed θi.
@@ -713,4 +736,13 @@ pub fn polar_slices(
     force: bool,
 ) -> Result<Vec<PathBuf>> {
     write_figure(&PolarFigure { slices, scale }, stem, force)
+}
+
+/// The plot of [`polar_slices`] as SVG text, in memory (for `brdfkit view`).
+///
+/// # Errors
+/// [`Error::Data`] when plotters fails.
+pub fn polar_slices_svg(slices: &[PolarSlice], scale: PolarScale) -> Result<String> {
+    figure_svg(&PolarFigure { slices, scale }, font::ensure_font())
+        .map_err(|e| Error::Data(format!("polar slice plot: {e}")))
 }
