@@ -150,7 +150,10 @@ fn serve_one(session: &Session, mut rq: tiny_http::Request) {
             )
         }
     };
-    let mut resp = tiny_http::Response::from_data(answer.body).with_status_code(answer.status);
+    // Every body is in memory: send its length rather than chunks.
+    let mut resp = tiny_http::Response::from_data(answer.body)
+        .with_status_code(answer.status)
+        .with_chunked_threshold(usize::MAX);
     for (k, v) in [
         ("Content-Type", answer.content_type),
         ("Cache-Control", "no-store"),
