@@ -46,8 +46,8 @@ function setSrc(img, url) {
   img.onload = img.onerror = (ev) => {
     img.dataset.loading = '0';
     const next = img.dataset.next;
-    if (next) {
-      delete img.dataset.next;
+    delete img.dataset.next;
+    if (next && next !== img.getAttribute('src')) {
       setSrc(img, next);
     } else {
       img.dataset.state = ev.type === 'load' ? 'loaded' : 'failed';

@@ -11,8 +11,9 @@
 //!   bytes, fitted by every model on start);
 //! - [`api::handle`]: one request to one response, without sockets (the
 //!   routes are listed there);
-//! - [`server::serve`]: the HTTP server (127.0.0.1 only), a small pool of
-//!   workers, a panic caught per request, bounded request bodies.
+//! - [`server::start`]: the HTTP server (127.0.0.1 only), a thread per
+//!   connection, a panic caught per request, bounded request heads and
+//!   bodies.
 
 pub mod api;
 mod query;
