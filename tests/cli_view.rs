@@ -639,3 +639,46 @@ fn bad_command_lines_and_files() {
     );
     assert!(o.stdout.is_empty(), "no URL printed");
 }
+
+#[test]
+fn a_spectral_table_is_fitted_and_its_materials_render() {
+    // phong_spectral.astm: 11 bands, Phong f = 40 (fixtures/README.md).
+    let s = start(&["fixtures/measured/phong_spectral.astm"]);
+    let a = s.addr;
+    let ds = get(a, "/api/datasets").json();
+    assert_eq!(ds[0]["format"], "astm");
+    assert_eq!(ds[0]["channels"]["lambda_nm"].as_array().unwrap().len(), 11);
+    let fits = get(a, "/api/fits").json();
+    let phong = fits
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|f| f["model"] == "phong")
+        .expect("a phong fit");
+    let f = phong["material"]["params"]["f"].as_f64().unwrap();
+    assert!((f - 40.0).abs() < 0.5, "f = {f}");
+    let m = serde_json::to_string(&phong["material"]).unwrap();
+    let r = get(
+        a,
+        &format!("/api/sphere.png?material={}&light=0,0,1&size=32", enc(&m)),
+    );
+    assert_eq!(r.status, 200, "{}", r.text());
+    let (_, _, px) = decode_png(&r.body);
+    assert!(px[16 * 32 + 16].iter().any(|&c| c > 0), "lit at the centre");
+}
+
+#[test]
+fn a_port_in_use_is_a_runtime_error() {
+    let s = start(&[FIXTURE]);
+    let o = Command::new(env!("CARGO_BIN_EXE_brdfkit"))
+        .args(["view", FIXTURE, "--port", &s.addr.port().to_string()])
+        .stdin(Stdio::null())
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains(&format!("127.0.0.1:{}", s.addr.port())),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
