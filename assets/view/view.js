@@ -203,6 +203,16 @@ function slider(box, label, spec, value, set, enabled) {
   return row;
 }
 
+// Many bands: one slider scales the fitted values (each kept in the
+// parameter's accepted range).
+function scaleSlider(box, spec, values, set) {
+  const base = values.slice();
+  const scaleSpec = { ...spec, range: [0, 4], search: [0, 2], log: false, meaning: `${spec.meaning}: × the fitted spectrum` };
+  slider(box, `${spec.name}×`, scaleSpec, 1, (k) => {
+    set(base.map((x) => Math.min(spec.range[1], Math.max(spec.range[0], x * k))));
+  });
+}
+
 function buildParams() {
   const box = $('#params');
   box.textContent = '';
@@ -230,13 +240,11 @@ function buildParams() {
       if (v.length <= 3) {
         v.forEach((x, i) => slider(box, `${spec.name}[${names[i]}]`, spec, x, (y) => { state.params[spec.name][i] = y; }));
       } else {
-        // Many bands: one slider scales the fitted spectrum.
-        const base = v.slice();
-        const scaleSpec = { ...spec, range: [0, 4], search: [0, 2], log: false, meaning: `${spec.meaning}: × the fitted spectrum` };
-        slider(box, `${spec.name}×`, scaleSpec, 1, (k) => {
-          state.params[spec.name] = base.map((x) => Math.min(spec.range[1], Math.max(spec.range[0], x * k)));
-        });
+        scaleSlider(box, spec, v, (xs) => { state.params[spec.name] = xs; });
       }
+    } else if (v && typeof v === 'object' && Array.isArray(v.values)) {
+      // A sampled spectrum {lambda_nm, values}.
+      scaleSlider(box, spec, v.values, (xs) => { state.params[spec.name] = { ...v, values: xs }; });
     } else if (typeof v === 'number') {
       slider(box, spec.name, spec, v, (y) => { state.params[spec.name] = y; });
     } else {
