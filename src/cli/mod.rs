@@ -10,6 +10,7 @@ mod eval;
 mod fit;
 mod render;
 mod synth;
+mod view;
 
 /// An error in how the command was called (exit code 2).
 #[derive(Debug)]
@@ -99,6 +100,8 @@ enum Command {
     Batch(batch::Args),
     /// Print a material's directional albedo per channel (the energy check).
     Albedo(albedo::Args),
+    /// Serve an interactive explorer of tables and their fits on 127.0.0.1.
+    View(view::Args),
 }
 
 /// Parses the command line.
@@ -117,5 +120,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Color(a) => color::run(a),
         Command::Batch(a) => batch::run(a),
         Command::Albedo(a) => albedo::run(a),
+        Command::View(a) => view::run(a),
     }
 }
