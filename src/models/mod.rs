@@ -5,12 +5,14 @@
 //! ([`crate::bases::FitModel`]); nothing else restates them.
 
 pub mod cook_torrance;
+pub mod gltf;
 pub mod lambert;
 pub mod params;
 pub mod phong;
 pub mod sum;
 
 pub use cook_torrance::{CookTorrance, Fresnel};
+pub use gltf::Gltf;
 pub use lambert::Lambert;
 pub use params::{Params, Value};
 pub use phong::{Lobe, Norm, Phong};
@@ -35,6 +37,8 @@ pub enum ModelKind {
     Phong,
     /// [`CookTorrance`].
     CookTorrance,
+    /// [`Gltf`]: the glTF 2.0 metallic-roughness BRDF.
+    Gltf,
 }
 
 /// Something done with a model type: the one place that maps a
@@ -48,10 +52,11 @@ pub trait ModelVisitor {
 
 impl ModelKind {
     /// Every family, in the order reports list them.
-    pub const ALL: [ModelKind; 3] = [
+    pub const ALL: [ModelKind; 4] = [
         ModelKind::Lambert,
         ModelKind::Phong,
         ModelKind::CookTorrance,
+        ModelKind::Gltf,
     ];
 
     /// Runs `v` with this family's model type.
@@ -60,6 +65,7 @@ impl ModelKind {
             ModelKind::Lambert => v.visit::<Lambert>(),
             ModelKind::Phong => v.visit::<Phong>(),
             ModelKind::CookTorrance => v.visit::<CookTorrance>(),
+            ModelKind::Gltf => v.visit::<Gltf>(),
         }
     }
 
@@ -131,6 +137,8 @@ pub enum Material {
     CookTorrance(CookTorrance),
     /// A sum of materials (a model with several specular lobes).
     Sum(Sum),
+    /// A glTF 2.0 metallic-roughness BRDF.
+    Gltf(Gltf),
 }
 
 impl From<Lambert> for Material {
@@ -148,6 +156,11 @@ impl From<CookTorrance> for Material {
         Material::CookTorrance(m)
     }
 }
+impl From<Gltf> for Material {
+    fn from(m: Gltf) -> Self {
+        Material::Gltf(m)
+    }
+}
 
 impl Material {
     /// The family (of the first part, for a sum).
@@ -157,6 +170,7 @@ impl Material {
             Material::Lambert(_) => ModelKind::Lambert,
             Material::Phong(_) => ModelKind::Phong,
             Material::CookTorrance(_) => ModelKind::CookTorrance,
+            Material::Gltf(_) => ModelKind::Gltf,
             Material::Sum(s) => s.parts().first().map_or(ModelKind::Lambert, Material::kind),
         }
     }
@@ -207,6 +221,7 @@ impl Material {
             Material::Lambert(m) => m,
             Material::Phong(m) => m,
             Material::CookTorrance(m) => m,
+            Material::Gltf(m) => m,
             Material::Sum(m) => m,
         }
     }
@@ -220,6 +235,7 @@ impl Material {
             Material::Lambert(m) => named(m.param_values()),
             Material::Phong(m) => named(m.param_values()),
             Material::CookTorrance(m) => named(m.param_values()),
+            Material::Gltf(m) => named(m.param_values()),
             Material::Sum(s) => s.param_values(),
         }
     }
