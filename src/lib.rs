@@ -57,6 +57,8 @@ pub mod models;
 pub mod par;
 pub mod spectrum;
 
+#[cfg(all(feature = "fit", feature = "json"))]
+pub mod export;
 #[cfg(feature = "fit")]
 pub mod fit;
 #[cfg(feature = "render")]

@@ -5,6 +5,7 @@ use clap::{Parser, Subcommand};
 mod color;
 mod compare;
 mod eval;
+mod export;
 mod fit;
 mod render;
 mod synth;
@@ -93,6 +94,8 @@ enum Command {
     Render(render::Args),
     /// Convert a colour between RGB, HSV, CMY(K), XYZ and spectra.
     Color(color::Args),
+    /// Write a fitted material for a renderer (Mitsuba 3, glTF, MaterialX, OpenPBR, pbrt-v4).
+    Export(export::Args),
 }
 
 /// Parses the command line.
@@ -109,5 +112,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Compare(a) => compare::run(a),
         Command::Render(a) => render::run(a),
         Command::Color(a) => color::run(a),
+        Command::Export(a) => export::run(a),
     }
 }
