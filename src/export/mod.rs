@@ -136,6 +136,11 @@ pub struct ExportError {
     pub ratio: Option<f64>,
     /// Relative RMSE (plain) of the exported material against the table.
     pub exported_relative_rmse: f64,
+    /// With `--refit`: the metric RMSE of the target's model as fitted, in
+    /// the data's own channels — before the export's conversions (spectral
+    /// coefficients to RGB, the target's parameter forms).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub refit_metric_rmse: Option<f64>,
 }
 
 /// The record of one export: what was written, whether it is exact, and its
@@ -200,6 +205,7 @@ pub fn measure(
         exported_metric_rmse: b.metric_rmse,
         ratio: (a.metric_rmse > 0.0).then(|| b.metric_rmse / a.metric_rmse),
         exported_relative_rmse: b.relative_rmse,
+        refit_metric_rmse: None,
     }
 }
 
@@ -320,34 +326,93 @@ fn refit_microfacet(
 }
 
 /// The `gltf` model fitted to `samples` with ρd = 0 and ρs = 1 (a glTF
-/// material), with a base colour per channel: the fitter fits roughness,
-/// metallic and one base colour shared by the channels; then, in turn, each
-/// channel's base colour is fitted with the shape fixed (golden-section
-/// search on the metric, R = A + c·B being affine in c) and the shape is
-/// refitted with those colours fixed — two rounds.
+/// material), with a base colour per channel (the fitter alone fits one
+/// shared by the channels) and the dielectric's specular amplitude searched
+/// (`KHR_materials_specular`'s factor, `KHR_materials_ior`'s ior): from base
+/// colours ρd/(1 − 0.04) of a Lambert fit, the fitter fits roughness and
+/// metallic with the colours fixed (the amplitude by golden section around
+/// it); then, in turn, each channel's base colour is fitted
+/// with the shape fixed (golden-section search on the metric, R = A + c·B
+/// being affine in c) and the shape refitted with those colours, until a
+/// round lowers the error by less than 10⁻⁹ of it (at most 30 rounds).
 pub fn refit_gltf(samples: &SampleSet, metric: Metric) -> Result<Material> {
     let kind = ModelKind::Gltf;
-    let first = fit::fit(samples, kind, &config(metric, "rho_d=0,rho_s=1", kind)?)?;
-    let Material::Gltf(mut m) = first.material else {
-        return Err(Error::param("model", "the gltf fit returned another model"));
+    let ch = samples.channels();
+    // the start: each channel's base colour from a Lambert fit, ρd/(1 − 0.04)
+    let lambert = fit::fit(
+        samples,
+        ModelKind::Lambert,
+        &FitConfig {
+            metric,
+            ..FitConfig::default()
+        },
+    )?;
+    let start = match &lambert.material {
+        Material::Lambert(l) => ch.coefficient(
+            &(0..ch.len())
+                .map(|c| (l.rho_d().at(ch.wavelength(c)) / 0.96).clamp(0.0, 1.0))
+                .collect::<Vec<f64>>(),
+        ),
+        _ => Spectrum::Constant(0.5),
     };
-    for round in 0..2 {
-        let colours = per_channel_base(&m, samples, metric)?;
-        m = m_with_base(&m, colours.clone())?;
-        if round == 1 {
-            break;
-        }
-        let mut cfg = config(metric, "rho_d=0,rho_s=1", kind)?;
+    // roughness and metallic for fixed colours at one dielectric amplitude
+    let shape_fit = |amp: f64, colours: &Spectrum| -> Result<Gltf> {
+        let (ior, w) = amplitude(amp);
+        let mut cfg = config(
+            metric,
+            &format!("rho_d=0,rho_s=1,ior={ior},specular={w}"),
+            kind,
+        )?;
         cfg.fixed.set(
             crate::bases::find(kind.params(), "base_color")
                 .ok_or_else(|| Error::param("base_color", "not in the table"))?,
-            FixedValue::Spectrum(colours),
+            FixedValue::Spectrum(colours.clone()),
         )?;
-        let r = fit::fit(samples, kind, &cfg)?;
-        if let Material::Gltf(g) = r.material {
-            m = g;
+        match fit::fit(samples, kind, &cfg)?.material {
+            Material::Gltf(g) => Ok(g),
+            _ => Err(Error::param("model", "the gltf fit returned another model")),
         }
-    }
+    };
+    let error = |g: &Gltf| fit::errors(g, samples, metric).metric_rmse;
+    // the dielectric's specular amplitude w·F0 (KHR_materials_specular's
+    // specularFactor w below F0 = 0.04, KHR_materials_ior's ior above),
+    // golden section in ln(w·F0) on [10⁻⁴, 0.44] with the start colours
+    let ln_amp = golden_steps(
+        |u| shape_fit(u.exp(), &start).map_or(f64::INFINITY, |g| error(&g)),
+        1e-4f64.ln(),
+        0.44f64.ln(),
+        16,
+    );
+    // alternate: colours per channel for the shape, the shape for the colours
+    let alternate = |amp: f64| -> Result<Gltf> {
+        let mut m = shape_fit(amp, &start)?;
+        for _ in 0..ROUNDS {
+            let colours = per_channel_base(&m, samples, metric)?;
+            m = m_with_base(&m, colours.clone())?;
+            let next = shape_fit(amp, &colours)?;
+            let (before, after) = (error(&m), error(&next));
+            if after > before {
+                break;
+            }
+            m = next;
+            if before - after <= 1e-9 * before {
+                break;
+            }
+        }
+        let colours = per_channel_base(&m, samples, metric)?;
+        m_with_base(&m, colours)
+    };
+    // the searched amplitude, or the core glTF one (F0 = 0.04, no
+    // extension) when that ends at least as well
+    let searched = alternate(ln_amp.exp())?;
+    let core = alternate(crate::models::gltf::ior_to_f0(
+        crate::models::gltf::DEFAULT_IOR,
+    ))?;
+    let m = if error(&core) <= error(&searched) {
+        core
+    } else {
+        searched
+    };
     Ok(Material::Gltf(m))
 }
 
@@ -397,15 +462,34 @@ fn per_channel_base(m: &Gltf, samples: &SampleSet, metric: Metric) -> Result<Spe
     Ok(ch.coefficient(&values))
 }
 
+/// At most this many colour/shape rounds of the glTF refit.
+const ROUNDS: usize = 30;
+
+/// The (ior, specularFactor) of a dielectric specular amplitude w·F0:
+/// w = amp/0.04 at ior 1.5 up to 0.04, then w = 1 and the ior of F0 = amp.
+fn amplitude(amp: f64) -> (f64, f64) {
+    let f0 = crate::models::gltf::ior_to_f0(crate::models::gltf::DEFAULT_IOR);
+    if amp <= f0 {
+        (crate::models::gltf::DEFAULT_IOR, (amp / f0).clamp(0.0, 1.0))
+    } else {
+        (f0_to_eta(amp).min(10.0), 1.0)
+    }
+}
+
 /// The minimiser of a unimodal `f` on [lo, hi] (golden section, 60 steps,
 /// both ends compared at the close).
 fn golden(f: impl Fn(f64) -> f64, lo: f64, hi: f64) -> f64 {
+    golden_steps(f, lo, hi, 60)
+}
+
+/// [`golden`] with `steps` steps.
+fn golden_steps(f: impl Fn(f64) -> f64, lo: f64, hi: f64, steps: usize) -> f64 {
     let g = (5f64.sqrt() - 1.0) / 2.0;
     let (mut a, mut b) = (lo, hi);
     let mut x1 = b - g * (b - a);
     let mut x2 = a + g * (b - a);
     let (mut f1, mut f2) = (f(x1), f(x2));
-    for _ in 0..60 {
+    for _ in 0..steps {
         if f1 <= f2 {
             b = x2;
             x2 = x1;
@@ -715,7 +799,14 @@ pub fn export_measured(
         );
     }
     let error = match data {
-        Some((s, name)) => measure(source, &ex.equivalent, s, metric, format!("data {name}")),
+        Some((s, name)) => {
+            let mut e = measure(source, &ex.equivalent, s, metric, format!("data {name}"));
+            if refit_data {
+                e.refit_metric_rmse =
+                    Some(fit::errors(exported_from.as_brdf(), s, metric).metric_rmse);
+            }
+            e
+        }
         None => {
             let t = synthetic_table(source)?;
             measure(
