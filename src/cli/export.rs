@@ -137,4 +137,7 @@ fn print_summary(r: &ExportReport) {
         e.exported_metric_rmse,
         e.ratio.map_or("n/a".to_string(), |x| format!("{x:.4}"))
     );
+    if let Some(r) = e.refit_metric_rmse {
+        eprintln!("  the refit itself (data's channels, before conversion): {r:.6e}");
+    }
 }
