@@ -60,6 +60,8 @@ pub mod spectrum;
 
 #[cfg(feature = "batch")]
 pub mod batch;
+#[cfg(all(feature = "fit", feature = "json"))]
+pub mod export;
 #[cfg(feature = "fit")]
 pub mod fit;
 #[cfg(feature = "render")]

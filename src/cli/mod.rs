@@ -7,6 +7,7 @@ mod albedo;
 mod color;
 mod compare;
 mod eval;
+mod export;
 mod fit;
 mod render;
 mod synth;
@@ -102,6 +103,8 @@ enum Command {
     Albedo(albedo::Args),
     /// Serve an interactive explorer of tables and their fits on 127.0.0.1.
     View(view::Args),
+    /// Write a fitted material for a renderer (Mitsuba 3, glTF, MaterialX, OpenPBR, pbrt-v4).
+    Export(export::Args),
 }
 
 /// Parses the command line.
@@ -121,5 +124,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Batch(a) => batch::run(a),
         Command::Albedo(a) => albedo::run(a),
         Command::View(a) => view::run(a),
+        Command::Export(a) => export::run(a),
     }
 }

@@ -8,6 +8,7 @@ pub mod ashikhmin_shirley;
 pub mod blinn_phong;
 pub mod cook_torrance;
 pub mod lafortune;
+pub mod gltf;
 pub mod lambert;
 pub mod low_abc;
 pub mod params;
@@ -19,6 +20,7 @@ pub use ashikhmin_shirley::AshikhminShirley;
 pub use blinn_phong::BlinnPhong;
 pub use cook_torrance::{CookTorrance, Fresnel};
 pub use lafortune::Lafortune;
+pub use gltf::Gltf;
 pub use lambert::Lambert;
 pub use low_abc::LowAbc;
 pub use params::{Params, Value};
@@ -57,6 +59,8 @@ pub enum ModelKind {
     Lafortune,
     /// [`LowAbc`].
     LowAbc,
+    /// [`Gltf`]: the glTF 2.0 metallic-roughness BRDF.
+    Gltf,
 }
 
 /// Something done with a model type: the one place that maps a
@@ -70,7 +74,7 @@ pub trait ModelVisitor {
 
 impl ModelKind {
     /// Every family, in the order reports list them.
-    pub const ALL: [ModelKind; 9] = [
+    pub const ALL: [ModelKind; 10] = [
         ModelKind::Lambert,
         ModelKind::Phong,
         ModelKind::CookTorrance,
@@ -80,6 +84,7 @@ impl ModelKind {
         ModelKind::AshikhminShirley,
         ModelKind::Lafortune,
         ModelKind::LowAbc,
+        ModelKind::Gltf,
     ];
 
     /// Runs `v` with this family's model type.
@@ -94,6 +99,7 @@ impl ModelKind {
             ModelKind::AshikhminShirley => v.visit::<AshikhminShirley>(),
             ModelKind::Lafortune => v.visit::<Lafortune>(),
             ModelKind::LowAbc => v.visit::<LowAbc>(),
+            ModelKind::Gltf => v.visit::<Gltf>(),
         }
     }
 
@@ -179,6 +185,8 @@ pub enum Material {
     LowAbc(LowAbc),
     /// A sum of materials (a model with several specular lobes).
     Sum(Sum),
+    /// A glTF 2.0 metallic-roughness BRDF.
+    Gltf(Gltf),
 }
 
 impl From<Lambert> for Material {
@@ -226,6 +234,11 @@ impl From<LowAbc> for Material {
         Material::LowAbc(m)
     }
 }
+impl From<Gltf> for Material {
+    fn from(m: Gltf) -> Self {
+        Material::Gltf(m)
+    }
+}
 
 impl Material {
     /// The family (of the first part, for a sum).
@@ -241,6 +254,7 @@ impl Material {
             Material::AshikhminShirley(_) => ModelKind::AshikhminShirley,
             Material::Lafortune(_) => ModelKind::Lafortune,
             Material::LowAbc(_) => ModelKind::LowAbc,
+            Material::Gltf(_) => ModelKind::Gltf,
             Material::Sum(s) => s.parts().first().map_or(ModelKind::Lambert, Material::kind),
         }
     }
@@ -297,6 +311,7 @@ impl Material {
             Material::AshikhminShirley(m) => m,
             Material::Lafortune(m) => m,
             Material::LowAbc(m) => m,
+            Material::Gltf(m) => m,
             Material::Sum(m) => m,
         }
     }
@@ -316,6 +331,7 @@ impl Material {
             Material::AshikhminShirley(m) => named(m.param_values()),
             Material::Lafortune(m) => named(m.param_values()),
             Material::LowAbc(m) => named(m.param_values()),
+            Material::Gltf(m) => named(m.param_values()),
             Material::Sum(s) => s.param_values(),
         }
     }
