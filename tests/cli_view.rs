@@ -216,7 +216,21 @@ fn every_endpoint_answers() {
         .iter()
         .map(|m| m["name"].as_str().unwrap())
         .collect();
-    assert_eq!(names, ["lambert", "phong", "cook-torrance"]);
+    assert_eq!(
+        names,
+        [
+            "lambert",
+            "phong",
+            "cook-torrance",
+            "blinn-phong",
+            "ward",
+            "ward-duer",
+            "ashikhmin-shirley",
+            "lafortune",
+            "low-abc",
+            "gltf"
+        ]
+    );
     let phong_f = models[1]["params"]
         .as_array()
         .unwrap()

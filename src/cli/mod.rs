@@ -2,8 +2,8 @@
 
 use clap::{Parser, Subcommand};
 
-mod batch;
 mod albedo;
+mod batch;
 mod color;
 mod compare;
 mod eval;

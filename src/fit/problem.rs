@@ -293,7 +293,12 @@ impl<'a, M: FitModel> Problem<'a, M> {
     pub fn subsample(&self, sharp: f64, stride: usize) -> Problem<'a, M> {
         let stride = stride.max(1);
         let n = self.len();
-        let keep_all = self.bucket_start[first_inactive_bucket(sharp)];
+        // a lobe that reaches most samples (a polynomial tail: GGX, Löw's
+        // ABC) gives no sharp subset to keep: a plain stride subsample
+        let keep_all = match self.bucket_start[first_inactive_bucket(sharp)] {
+            k if k > n / 4 => 0,
+            k => k,
+        };
         let mut idx: Vec<usize> = (0..keep_all).collect();
         idx.extend((keep_all..n).filter(|k| (k - keep_all) % stride == 0));
         let scale = |i: usize| {

@@ -19,6 +19,10 @@ use argmin::solver::quasinewton::LBFGS;
 pub(crate) struct Found {
     /// The best coordinates.
     pub u: Vec<f64>,
+    /// The other local solutions (the solver from the grid's other local
+    /// minima), best first: for a metric whose search objective is only
+    /// linearised (`log`) the polish decides between them.
+    pub others: Vec<Vec<f64>>,
     /// Grid points and solver iterations.
     pub iterations: u64,
     /// Whether the solver met its tolerance.
@@ -93,37 +97,78 @@ pub(crate) fn search<M: FitModel>(
     trace: &Trace,
 ) -> Result<Found> {
     let (points, steps) = grid(space, settings.scan_points);
-    let mut best = (Vec::new(), f64::INFINITY);
+    let mut costs = Vec::with_capacity(points.len());
     for u in &points {
         let e = cost(obj, space, u);
         trace.push(e);
-        if e < best.1 {
-            best = (u.clone(), e);
-        }
+        costs.push(e);
     }
     let mut iterations = points.len() as u64;
-    let u0 = best.0.clone();
     // a subsampled scan may misplace the minimum by a cell: a wider bracket
     let reach = if obj.scan.is_some() { 2.0 } else { 1.0 };
-    let (u, iters, converged) = match settings.solver {
-        SolverKind::Brent | SolverKind::Linear => {
-            coordinate_brent(obj, space, &u0, &steps, reach, settings, trace)?
-        }
-        SolverKind::NelderMead => nelder_mead(obj, space, &u0, &steps, settings, trace)?,
-        SolverKind::Lbfgs => lbfgs(obj, space, &u0, settings, trace)?,
-    };
-    iterations += iters;
-    // never worse than the grid's best point
-    let u = if cost(obj, space, &u) <= best.1 {
-        u
-    } else {
-        u0
-    };
+    // The solver from each of the grid's best local minima: a narrow basin
+    // (a sharp lobe) may sit a few cells from a broad one that the grid
+    // rates better.
+    let mut found: Vec<(Vec<f64>, f64, bool)> = Vec::new();
+    for start in local_minima(&points, &costs, &steps, STARTS) {
+        let u0 = points[start].clone();
+        let (u, iters, converged) = match settings.solver {
+            SolverKind::Brent | SolverKind::Linear => {
+                coordinate_brent(obj, space, &u0, &steps, reach, settings, trace)?
+            }
+            SolverKind::NelderMead => nelder_mead(obj, space, &u0, &steps, settings, trace)?,
+            SolverKind::Lbfgs => lbfgs(obj, space, &u0, settings, trace)?,
+        };
+        iterations += iters;
+        // never worse than the start
+        let (u, e) = match cost(obj, space, &u) {
+            e if e <= costs[start] => (u, e),
+            _ => (u0, costs[start]),
+        };
+        found.push((u, e, converged));
+    }
+    found.sort_by(|a, b| a.1.total_cmp(&b.1));
+    let mut it = found.into_iter();
+    let (u, _, converged) = it
+        .next()
+        .ok_or_else(|| Error::Fit("the shape grid is empty".into()))?;
     Ok(Found {
         u,
+        others: it.map(|(u, _, _)| u).collect(),
         iterations,
         converged,
     })
+}
+
+/// Starts of the local solver: at most this many of the grid's local minima.
+const STARTS: usize = 3;
+
+/// The indices of the `k` lowest grid points that are local minima: no
+/// point within one grid cell along every axis is lower.
+fn local_minima(points: &[Vec<f64>], costs: &[f64], steps: &[f64], k: usize) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..points.len()).collect();
+    order.sort_by(|&a, &b| costs[a].total_cmp(&costs[b]));
+    let near = |a: usize, b: usize| {
+        points[a]
+            .iter()
+            .zip(&points[b])
+            .zip(steps)
+            .all(|((x, y), s)| (x - y).abs() <= 1.01 * s)
+    };
+    let mut out = Vec::new();
+    for &i in &order {
+        if out.len() == k {
+            break;
+        }
+        let is_min = order
+            .iter()
+            .take_while(|&&j| costs[j] < costs[i])
+            .all(|&j| !near(i, j));
+        if is_min {
+            out.push(i);
+        }
+    }
+    out
 }
 
 fn met(status: &TerminationStatus) -> bool {

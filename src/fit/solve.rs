@@ -17,7 +17,6 @@ use crate::models::{Material, ModelKind, ModelVisitor};
 use crate::spectrum::Channels;
 use crate::{Error, Result, SampleSet};
 use serde::{Deserialize, Serialize};
-use std::borrow::Cow;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
@@ -142,10 +141,6 @@ impl FitConfig {
 const SCAN_SUBSAMPLE_ABOVE: usize = 200_000;
 /// Rows (before the sharp-lobe samples are added) of the search subsample.
 const SCAN_SUBSAMPLE_ROWS: usize = 50_000;
-/// Tables larger than this choose between option candidates on a subsample.
-const CHOICE_SUBSAMPLE_ABOVE: usize = 20_000;
-/// Rows of the stride part of the choice subsample.
-const CHOICE_ROWS: usize = 10_000;
 
 /// Fits `model` to `samples`.
 ///
@@ -220,21 +215,62 @@ pub(crate) fn fit_steps<M: FitModel + Into<Material>>(
     config.fixed.check_known(M::NAME, M::PARAMS)?;
     check_lobes(config.lobes)?;
     check_fittable(samples)?;
-    let mut notes = Vec::new();
     let candidates = M::candidates(&config.fixed)?;
-    let opts = if candidates.len() > 1 {
-        let (o, note) = choose::<M>(samples, &candidates, config)?;
-        notes.push(note);
-        o
-    } else {
-        candidates
+    if candidates.len() <= 1 {
+        let opts = candidates
             .into_iter()
             .next()
-            .ok_or_else(|| Error::Fit(format!("{} offers no option set to fit", M::NAME)))?
-    };
-    let t_choice = start.elapsed().as_secs_f64();
+            .ok_or_else(|| Error::Fit(format!("{} offers no option set to fit", M::NAME)))?;
+        return fit_options::<M>(samples, config, opts, start, Vec::new());
+    }
+    // Options the configuration leaves open (Phong's lobe): every
+    // candidate is fitted and the best kept — a choice by a coarse scan
+    // alone missed the global optimum on measured tables.
+    let mut fits = Vec::new();
+    for o in candidates {
+        let text = M::options_text(&o);
+        fits.push((
+            text,
+            fit_options::<M>(samples, config, o, start, Vec::new())?,
+        ));
+    }
+    fits.sort_by(|a, b| {
+        (a.1)
+            .0
+            .error
+            .metric_rmse
+            .total_cmp(&(b.1).0.error.metric_rmse)
+    });
+    let others: Vec<String> = fits[1..]
+        .iter()
+        .map(|(t, (r, _))| format!("{:.6e} for {t}", r.error.metric_rmse))
+        .collect();
+    let evaluations: u64 = fits.iter().map(|(_, (r, _))| r.evaluations).sum();
+    let iterations: u64 = fits.iter().map(|(_, (r, _))| r.iterations).sum();
+    let (text, (mut report, prediction)) = fits.swap_remove(0);
+    report.notes.insert(
+        0,
+        format!(
+            "{text} chosen: metric RMSE {:.6e} against {}",
+            report.error.metric_rmse,
+            others.join(", ")
+        ),
+    );
+    report.evaluations = evaluations;
+    report.iterations = iterations;
+    report.seconds = start.elapsed().as_secs_f64();
+    Ok((report, prediction))
+}
+
+/// One fit with the options fixed: set-up, search, polish, report.
+fn fit_options<M: FitModel + Into<Material>>(
+    samples: &SampleSet,
+    config: &FitConfig,
+    opts: M::Options,
+    start: Instant,
+    mut notes: Vec<String>,
+) -> Result<(FitReport, Vec<Vec<f64>>)> {
     let problem = Problem::<M>::new(samples, config.metric, opts, config.lobes);
-    let t_problem = start.elapsed().as_secs_f64();
     let space = shape_space::<M>(config, problem.lobes)?;
     let obj = objective(problem, &space, config)?;
     let trace = Trace::new(
@@ -242,8 +278,8 @@ pub(crate) fn fit_steps<M: FitModel + Into<Material>>(
         obj.problem.weight_sum() * obj.problem.channels() as f64,
     );
 
-    let (u, iterations, searched_converged) = if space.axes.is_empty() {
-        (Vec::new(), 0, true)
+    let (u, others, iterations, searched_converged) = if space.axes.is_empty() {
+        (Vec::new(), Vec::new(), 0, true)
     } else {
         let settings = SearchSettings {
             solver: config.solver,
@@ -251,11 +287,8 @@ pub(crate) fn fit_steps<M: FitModel + Into<Material>>(
             max_iters: config.max_iters,
         };
         let found = search(&obj, &space, &settings, &trace)?;
-        (found.u, found.iterations, found.converged)
+        (found.u, found.others, found.iterations, found.converged)
     };
-    let t_search = start.elapsed().as_secs_f64();
-    let start_point = obj.linear(&space.shapes(&u));
-    trace.push(start_point.sse);
 
     let free = Free {
         rho_d: obj.rho_d.iter().map(Option::is_none).collect(),
@@ -265,20 +298,32 @@ pub(crate) fn fit_steps<M: FitModel + Into<Material>>(
         space: space.clone(),
         mix: obj.problem.mix && obj.mix_fixed.is_none(),
     };
-    let polished = polish(
-        &obj.problem,
-        config.metric,
-        start_point,
-        &free,
-        config.polish_iters,
-    );
-    obj.evaluations
-        .fetch_add(polished.passes, Ordering::Relaxed);
-    let t_polish = start.elapsed().as_secs_f64();
-    let error = obj.problem.errors(config.metric, &polished.x);
-    if std::env::var_os("BRDFKIT_PHASES").is_some() {
-        eprintln!("phases: choice {t_choice:.4} problem {t_problem:.4} search {t_search:.4} polish {t_polish:.4} errors {:.4}", start.elapsed().as_secs_f64());
+    // A linear metric's search objective is exact: its best point is the
+    // one to polish. For `log` the search is linearised, so each local
+    // solution is polished on the true residuals and the best kept.
+    let starts = if config.metric.is_linear() {
+        vec![u]
+    } else {
+        std::iter::once(u).chain(others).collect()
+    };
+    let mut polished: Option<super::polish::Polished> = None;
+    for u in starts {
+        let start_point = obj.linear(&space.shapes(&u));
+        trace.push(start_point.sse);
+        let p = polish(
+            &obj.problem,
+            config.metric,
+            start_point,
+            &free,
+            config.polish_iters,
+        );
+        obj.evaluations.fetch_add(p.passes, Ordering::Relaxed);
+        if polished.as_ref().is_none_or(|b| p.x.sse < b.x.sse) {
+            polished = Some(p);
+        }
     }
+    let polished = polished.ok_or_else(|| Error::Fit("no start for the polish".into()))?;
+    let error = obj.problem.errors(config.metric, &polished.x);
     trace.finish(error.metric_rmse);
     let solver = if space.axes.is_empty() {
         SolverKind::Linear
@@ -492,99 +537,6 @@ fn objective<'a, M: FitModel>(
         scan,
         evaluations: AtomicU64::new(0),
     })
-}
-
-/// Chooses between option candidates by the coarse scan of each on the
-/// table — for a large table on every row some candidate's lobe reaches at
-/// the middle of the search range, plus a reweighted stride subsample.
-fn choose<M: FitModel>(
-    samples: &SampleSet,
-    candidates: &[M::Options],
-    config: &FitConfig,
-) -> Result<(M::Options, String)> {
-    let sub = choice_subsample::<M>(samples, candidates, config)?;
-    let mut scored = Vec::new();
-    for o in candidates {
-        let problem = Problem::<M>::new(&sub, config.metric, o.clone(), config.lobes);
-        let space = shape_space::<M>(config, problem.lobes)?;
-        let obj = objective(problem, &space, config)?;
-        let trace = Trace::new(Instant::now(), 1.0);
-        let settings = SearchSettings {
-            solver: config.solver,
-            scan_points: config.scan_points,
-            max_iters: 0,
-        };
-        let sse = if space.axes.is_empty() {
-            obj.linear(&space.base).sse
-        } else {
-            let found = search(&obj, &space, &settings, &trace)?;
-            obj.linear(&space.shapes(&found.u)).sse
-        };
-        // the mean square per unit weight and channel
-        let denom =
-            (obj.problem.weight_sum() * obj.problem.channels() as f64).max(f64::MIN_POSITIVE);
-        scored.push((o.clone(), sse / denom));
-    }
-    scored.sort_by(|a, b| a.1.total_cmp(&b.1));
-    let rmse = |ms: f64| ms.sqrt();
-    let others: Vec<String> = scored[1..]
-        .iter()
-        .map(|(o, e)| format!("{:.4e} for {}", rmse(*e), M::options_text(o)))
-        .collect();
-    let note = format!(
-        "{} chosen: scan RMSE {:.4e} against {} on {} rows",
-        M::options_text(&scored[0].0),
-        rmse(scored[0].1),
-        others.join(", "),
-        sub.len()
-    );
-    Ok((scored[0].0.clone(), note))
-}
-
-/// See [`choose`].
-fn choice_subsample<'a, M: FitModel>(
-    samples: &'a SampleSet,
-    candidates: &[M::Options],
-    config: &FitConfig,
-) -> Result<Cow<'a, SampleSet>> {
-    if samples.len() <= CHOICE_SUBSAMPLE_ABOVE {
-        return Ok(Cow::Borrowed(samples));
-    }
-    let stride = samples.len().div_ceil(CHOICE_ROWS);
-    // the sharper of the lobes a quarter of the search range from either end
-    // (in its coordinates): rows such a lobe reaches are kept whole
-    let space = shape_space::<M>(config, 1)?;
-    let at = |t: f64| -> Vec<f64> {
-        let u: Vec<f64> = space
-            .axes
-            .iter()
-            .map(|a| a.range.0 + t * (a.range.1 - a.range.0))
-            .collect();
-        space.shapes(&u).remove(0)
-    };
-    let (lo, hi) = (at(0.25), at(0.75));
-    let sharp: Vec<f64> = candidates
-        .iter()
-        .map(|o| M::sharpness(o, &lo).max(M::sharpness(o, &hi)))
-        .collect();
-    let p = samples.pairs();
-    let near = crate::par::map_collect(samples.len(), |k| {
-        let (wi, wv) = (p.wi(k), p.wv(k));
-        wi.z > 0.0
-            && wv.z > 0.0
-            && candidates
-                .iter()
-                .zip(&sharp)
-                .any(|(o, &s)| M::reach(o, &M::geom(o, wi, wv)) * s <= super::problem::NEGLIGIBLE)
-    });
-    let (mut idx, mut scale) = (Vec::new(), Vec::new());
-    for (k, &near) in near.iter().enumerate() {
-        if near || k % stride == 0 {
-            idx.push(k);
-            scale.push(if near { 1.0 } else { stride as f64 });
-        }
-    }
-    Ok(Cow::Owned(samples.select_weighted(&idx, &scale)))
 }
 
 /// Error measures of `brdf` against `samples` in `metric` (DESIGN §7):
