@@ -244,7 +244,7 @@ fn every_endpoint_answers() {
     // fixture is Cook–Torrance m = 0.18, F0 = 0.04 with 2 % noise.
     let fits = get(a, &format!("/api/fits?dataset={id}")).json();
     let fits = fits.as_array().unwrap();
-    assert_eq!(fits.len(), 3);
+    assert_eq!(fits.len(), 10, "one fit per family");
     for f in fits {
         assert_eq!(f["material"]["model"], f["model"]);
         assert!(f["error"]["metric_rmse"].as_f64().unwrap().is_finite());

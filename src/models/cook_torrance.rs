@@ -23,7 +23,7 @@
 //! |---|---|---|---|
 //! | `rho_d` | spectrum | [0, 1] | diffuse albedo |
 //! | `rho_s` | spectrum | [0, 1] | specular scale |
-//! | `m` | scalar | (0, 10] | roughness: RMS slope (Beckmann) or α (GGX); clamped to ≥ 10⁻⁷ |
+//! | `m` | scalar | [10⁻⁷, 10] | roughness: RMS slope (Beckmann) or α (GGX); below 10⁻⁷ an error |
 //! | `d` | `beckmann` \| `ggx` | | distribution |
 //! | `g` | `vcavity` \| `smith` \| `smith-correlated` | | masking |
 //! | `fresnel` | `schlick` \| `dielectric` \| `conductor` | | Fresnel term |
@@ -44,7 +44,8 @@ use crate::{Error, Result, Spectrum};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
-/// Smallest roughness used in evaluation (larger m are used as given).
+/// Smallest accepted roughness (a smaller m is an error naming `m`, not a
+/// silent clamp).
 pub const M_MIN: f64 = 1e-7;
 
 /// The parameter table.
@@ -53,8 +54,8 @@ pub const PARAMS: &[ParamSpec] = &[
     ParamSpec::coefficient("rho_s", "specular scale"),
     ParamSpec::log_shape(
         "m",
-        (0.0, 10.0),
-        true,
+        (M_MIN, 10.0),
+        false,
         (1e-3, 1.5),
         "roughness: RMS slope (Beckmann) or α (GGX), shared by all channels",
     ),
