@@ -48,6 +48,9 @@ pub mod brdf;
 pub mod colour;
 pub mod error;
 pub mod fastmath;
+/// The tests that hold models and the generic fitter to one formula.
+#[cfg(all(test, feature = "fit"))]
+mod fit_consistency;
 pub mod fresnel;
 pub mod geometry;
 pub mod io;

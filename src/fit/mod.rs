@@ -30,8 +30,6 @@ pub mod report;
 mod search;
 pub mod solve;
 pub mod synth;
-#[cfg(test)]
-mod tests;
 mod trace;
 
 pub use metric::Metric;

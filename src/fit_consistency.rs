@@ -4,10 +4,10 @@
 //! parameters; a two-lobe table gives both lobes back; iteration limits show
 //! as `converged = false`.
 
-use super::solve::fit_steps;
-use super::synth::{synthesize, Scheme, SynthConfig};
-use super::{FitConfig, Metric, ParamValue};
 use crate::bases::{FitModel, Fixed};
+use crate::fit::solve::fit_steps;
+use crate::fit::synth::{synthesize, Scheme, SynthConfig};
+use crate::fit::{FitConfig, Metric, ParamValue};
 use crate::models::{CookTorrance, Lambert, Material, ModelKind, Phong, Sum};
 use crate::spectrum::Channels;
 use crate::{Brdf, SampleSet};
@@ -140,7 +140,7 @@ fn cook_torrance_predicts_as_it_evaluates_for_every_option() {
 fn iteration_limits_are_not_converged_and_the_trace_ends_at_the_error() {
     let truth = Material::from_args("cook-torrance", "rho_d=0.2,rho_s=0.6,m=0.07,f0=0.1").unwrap();
     let s = table(&truth, 5_000, None);
-    let full = super::fit(&s, ModelKind::CookTorrance, &FitConfig::default()).unwrap();
+    let full = crate::fit::fit(&s, ModelKind::CookTorrance, &FitConfig::default()).unwrap();
     assert!(full.converged);
     assert_eq!(full.trace.last().unwrap()[1], full.error.metric_rmse);
     // the outer solver stopped on its limit
@@ -148,17 +148,17 @@ fn iteration_limits_are_not_converged_and_the_trace_ends_at_the_error() {
         max_iters: 1,
         ..FitConfig::default()
     };
-    let r = super::fit(&s, ModelKind::CookTorrance, &c).unwrap();
+    let r = crate::fit::fit(&s, ModelKind::CookTorrance, &c).unwrap();
     assert!(!r.converged, "{:?}", r.notes);
     // the polish stopped on its limit
     let c = FitConfig {
         polish_iters: 0,
         scan_points: 3,
-        solver: super::SolverKind::NelderMead,
+        solver: crate::fit::SolverKind::NelderMead,
         max_iters: 2,
         ..FitConfig::default()
     };
-    let r = super::fit(&s, ModelKind::CookTorrance, &c).unwrap();
+    let r = crate::fit::fit(&s, ModelKind::CookTorrance, &c).unwrap();
     assert!(!r.converged);
     assert_eq!(r.trace.last().unwrap()[1], r.error.metric_rmse);
 }
@@ -184,8 +184,8 @@ fn two_lobes_of_different_sharpness_are_both_recovered() {
         fixed: Fixed::parse("f0=0.5", &[ModelKind::CookTorrance.params()]).unwrap(),
         ..FitConfig::default()
     };
-    for solver in super::SolverKind::ALL {
-        let r = super::fit(
+    for solver in crate::fit::SolverKind::ALL {
+        let r = crate::fit::fit(
             &s,
             ModelKind::CookTorrance,
             &FitConfig {
