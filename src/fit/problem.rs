@@ -36,7 +36,7 @@ pub(crate) type Grams = Vec<Gram<MAX_RAW>>;
 /// sample).
 pub(crate) const NEGLIGIBLE: f64 = 50.0;
 /// Number of finite reach buckets, geometric between the two ends.
-const BUCKETS: usize = 96;
+pub(crate) const BUCKETS: usize = 96;
 /// The reach of the first and the last bucket boundary.
 const REACH_SPAN: (f64, f64) = (1e-14, 1e6);
 
@@ -81,7 +81,7 @@ pub(crate) struct Problem<'a, M: FitModel> {
 
 /// The bucket of a reach value: 0 below the first boundary, `BUCKETS + 1`
 /// for a lobe that is exactly zero there.
-fn bucket_of(reach: f64) -> usize {
+pub(crate) fn bucket_of(reach: f64) -> usize {
     if reach.is_nan() || reach == f64::INFINITY {
         return BUCKETS + 1;
     }
@@ -94,7 +94,7 @@ fn bucket_of(reach: f64) -> usize {
 }
 
 /// The lower reach boundary of bucket `b` ≥ 1.
-fn bucket_floor(b: usize) -> f64 {
+pub(crate) fn bucket_floor(b: usize) -> f64 {
     let step = (REACH_SPAN.1 / REACH_SPAN.0).ln() / (BUCKETS - 1) as f64;
     REACH_SPAN.0 * (step * (b - 1) as f64).exp()
 }
@@ -732,144 +732,4 @@ fn lane_sums<const TWO: bool, const FIRST: bool>(
         }
     }
     t
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::fit::synth::{synthesize, SynthConfig};
-    use crate::models::{CookTorrance, Phong};
-    use crate::Material;
-
-    fn table(m: &str, p: &str, n: usize) -> SampleSet {
-        let truth = Material::from_args(m, p).unwrap();
-        synthesize(
-            &truth,
-            &SynthConfig {
-                samples: n,
-                seed: 3,
-                ..Default::default()
-            },
-        )
-        .unwrap()
-    }
-
-    /// Brute-force Gram entries over every sample, in the table's order.
-    fn brute<M: FitModel>(pr: &Problem<'_, M>, shape: &[f64]) -> Vec<[f64; 3]> {
-        let s = pr.samples;
-        let p = M::prepare(&pr.opts, shape);
-        (0..s.channels().len())
-            .map(|c| {
-                let mut g = [0.0; 3]; // Σ w A², Σ w A y, Σ w A b0
-                for k in 0..s.len() {
-                    let (wi, wv) = (s.pairs().wi(k), s.pairs().wv(k));
-                    if !(wi.z > 0.0 && wv.z > 0.0) {
-                        continue;
-                    }
-                    let [a, _] = M::lobe(&pr.opts, &M::geom(&pr.opts, wi, wv), &p);
-                    let w = s.weight()[k];
-                    g[0] += w * a * a;
-                    g[1] += w * a * s.values(c)[k];
-                    g[2] += w * a * INV_PI;
-                }
-                g
-            })
-            .collect()
-    }
-
-    fn check_against_brute<M: FitModel>(pr: &Problem<'_, M>, shape: &[f64]) {
-        let p = [M::prepare(&pr.opts, shape)];
-        let g = pr.grams(&p, &[shape]);
-        for (c, b) in brute(pr, shape).iter().enumerate() {
-            for (got, want) in [
-                (g[c].g[1][1], b[0]),
-                (g[c].r[1], b[1]),
-                (g[c].g[0][1], b[2]),
-            ] {
-                // the skipped samples hold lobe values below e^−50 of the
-                // lobe's scale: a relative 1e-8 is far above that and far
-                // below any bucketing mistake
-                assert!(
-                    (got - want).abs() <= 1e-8 * want.abs().max(1e-300),
-                    "{shape:?}: {got} vs {want}"
-                );
-            }
-        }
-    }
-
-    #[test]
-    fn bucketed_sums_equal_brute_force_sums() {
-        let s = table("phong", "rho_d=0.2,rho_s=0.6,f=300", 20_000);
-        let pr = Problem::<Phong>::new(
-            &s,
-            Metric::L2,
-            crate::models::phong::PhongOptions {
-                lobe: crate::models::Lobe::Mirror,
-                norm: crate::models::Norm::Energy,
-            },
-            1,
-        );
-        for f in [1.0, 30.0, 300.0, 1e4, 1e6] {
-            check_against_brute(&pr, &[f]);
-            // the skipped samples really are negligible there
-            let end = pr.active_end(&[&[f]]);
-            let p = Phong::prepare(&pr.opts, &[f]);
-            for k in end..pr.len() {
-                let [a, _] = <Phong as FitModel>::lobe(&pr.opts, &pr.geo[k], &p);
-                assert!(a <= (-NEGLIGIBLE).exp() * p_scale(f), "{f} {k} {a}");
-            }
-        }
-        let s = table("cook-torrance", "rho_d=0.2,rho_s=0.6,m=0.05,f0=0.1", 20_000);
-        let fixed = crate::bases::Fixed::none();
-        let pr =
-            Problem::<CookTorrance>::new(&s, Metric::L2, CookTorrance::options(&fixed).unwrap(), 1);
-        for m in [1e-3, 0.01, 0.05, 0.3, 1.5] {
-            check_against_brute(&pr, &[m]);
-        }
-    }
-
-    fn p_scale(f: f64) -> f64 {
-        (f + 2.0) / (2.0 * std::f64::consts::PI)
-    }
-
-    #[test]
-    fn subsample_keeps_the_sharp_lobe_and_reweights_the_rest() {
-        let s = table("phong", "rho_d=0.2,rho_s=0.6,f=300", 30_000);
-        let opts = crate::models::phong::PhongOptions {
-            lobe: crate::models::Lobe::Mirror,
-            norm: crate::models::Norm::Energy,
-        };
-        let pr = Problem::<Phong>::new(&s, Metric::L2, opts, 1);
-        let sub = pr.subsample(1e3, 7);
-        // every sample a lobe with f = 10³ reaches is kept with weight 1
-        let keep = pr.active_end(&[&[1e3]]);
-        assert_eq!(sub.active_end(&[&[1e3]]), keep);
-        assert!(sub.wt[..keep].iter().all(|&w| w == 1.0));
-        // the others: every 7th, weight 7, so Σ w is estimated without bias
-        let rest = pr.len() - keep;
-        assert_eq!(sub.len() - keep, rest.div_ceil(7));
-        assert!(sub.wt[keep..].iter().all(|&w| w == 7.0));
-        let ratio = sub.weight_sum() / pr.weight_sum();
-        assert!((ratio - 1.0).abs() < 1e-3, "{ratio}");
-    }
-
-    #[test]
-    fn buckets_are_monotone_and_conservative() {
-        let mut last = 0;
-        for e in -20..10 {
-            let b = bucket_of(10f64.powi(e));
-            assert!(b >= last);
-            last = b;
-        }
-        assert_eq!(bucket_of(0.0), 0);
-        assert_eq!(bucket_of(f64::INFINITY), BUCKETS + 1);
-        // a bucket counted inactive at sharpness s holds only reach > 50/s
-        for s in [1.0, 10.0, 1e3, 1e6, 1e8] {
-            let b = first_inactive_bucket(s);
-            if b <= BUCKETS {
-                assert!(bucket_floor(b) * s > NEGLIGIBLE);
-            }
-        }
-        assert_eq!(first_inactive_bucket(0.0), BUCKETS + 1);
-    }
 }
