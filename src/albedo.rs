@@ -443,8 +443,10 @@ impl AlbedoTable {
         let names = channels.names();
         let mut rows = Vec::new();
         let mut notes = Vec::new();
-        for &t in theta_deg {
-            let a = directional_albedos(brdf, &lambda_nm, t.to_radians());
+        let per_angle = crate::par::map_each(theta_deg.len(), |i| {
+            directional_albedos(brdf, &lambda_nm, theta_deg[i].to_radians())
+        });
+        for (&t, a) in theta_deg.iter().zip(per_angle) {
             for (c, x) in a.iter().enumerate() {
                 if x.value - x.error > 1.0 {
                     notes.push(format!(

@@ -22,6 +22,48 @@ where
     (0..n).map(f).collect()
 }
 
+/// `(0..n).map(f).collect()` with one task per item (in parallel when the
+/// `parallel` feature is on): for a few heavy items, such as the albedo
+/// quadratures of a report.
+pub fn map_each<T, F>(n: usize, f: F) -> Vec<T>
+where
+    T: Send,
+    F: Fn(usize) -> T + Sync + Send,
+{
+    #[cfg(feature = "parallel")]
+    {
+        use rayon::prelude::*;
+        (0..n).into_par_iter().map(f).collect()
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        (0..n).map(f).collect()
+    }
+}
+
+/// Fills `out` chunk by chunk: `f(start, chunk)` writes the items
+/// `start..start + chunk.len()` (chunks in parallel when enabled).
+pub fn fill_chunks<T, F>(out: &mut [T], chunk: usize, f: F)
+where
+    T: Send,
+    F: Fn(usize, &mut [T]) + Sync + Send,
+{
+    let chunk = chunk.max(1);
+    #[cfg(feature = "parallel")]
+    {
+        if out.len() > chunk {
+            use rayon::prelude::*;
+            out.par_chunks_mut(chunk)
+                .enumerate()
+                .for_each(|(i, c)| f(i * chunk, c));
+            return;
+        }
+    }
+    for (i, c) in out.chunks_mut(chunk).enumerate() {
+        f(i * chunk, c);
+    }
+}
+
 /// Applies `f` to consecutive chunks of `0..n` (in parallel when enabled)
 /// and combines the results with `combine`; `empty` is the neutral value.
 pub fn chunked_reduce<T, F, C>(

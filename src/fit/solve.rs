@@ -221,11 +221,15 @@ pub(crate) fn fit_steps<M: FitModel + Into<Material>>(
             .into_iter()
             .next()
             .ok_or_else(|| Error::Fit(format!("{} offers no option set to fit", M::NAME)))?;
-        return fit_options::<M>(samples, config, opts, start, Vec::new());
+        let (report, prediction) = fit_options::<M>(samples, config, opts, start, Vec::new())?;
+        return Ok((with_albedo(report, samples, start), prediction));
     }
     // Options the configuration leaves open (Phong's lobe): every
     // candidate is fitted and the best kept — a choice by a coarse scan
-    // alone missed the global optimum on measured tables.
+    // alone missed the global optimum on measured tables. On a large table
+    // the candidates are first fitted to a stride subsample, and only those
+    // within CHOICE_MARGIN of the best there are fitted to the whole table.
+    let (candidates, screened) = screen_candidates::<M>(samples, config, candidates)?;
     let mut fits = Vec::new();
     for o in candidates {
         let text = M::options_text(&o);
@@ -241,12 +245,15 @@ pub(crate) fn fit_steps<M: FitModel + Into<Material>>(
             .metric_rmse
             .total_cmp(&(b.1).0.error.metric_rmse)
     });
-    let others: Vec<String> = fits[1..]
+    let mut others: Vec<String> = fits[1..]
         .iter()
         .map(|(t, (r, _))| format!("{:.6e} for {t}", r.error.metric_rmse))
         .collect();
-    let evaluations: u64 = fits.iter().map(|(_, (r, _))| r.evaluations).sum();
-    let iterations: u64 = fits.iter().map(|(_, (r, _))| r.iterations).sum();
+    others.extend(screened.notes);
+    let evaluations: u64 =
+        fits.iter().map(|(_, (r, _))| r.evaluations).sum::<u64>() + screened.evaluations;
+    let iterations: u64 =
+        fits.iter().map(|(_, (r, _))| r.iterations).sum::<u64>() + screened.iterations;
     let (text, (mut report, prediction)) = fits.swap_remove(0);
     report.notes.insert(
         0,
@@ -258,8 +265,75 @@ pub(crate) fn fit_steps<M: FitModel + Into<Material>>(
     );
     report.evaluations = evaluations;
     report.iterations = iterations;
+    Ok((with_albedo(report, samples, start), prediction))
+}
+
+/// The report with the fitted material's directional albedo (computed once,
+/// for the chosen fit) and the fit's time up to now.
+fn with_albedo(mut report: FitReport, samples: &SampleSet, start: Instant) -> FitReport {
+    report.albedo = Some(crate::albedo::AlbedoTable::new(
+        &report.material,
+        samples.channels(),
+        &crate::albedo::REPORT_ANGLES_DEG,
+    ));
     report.seconds = start.elapsed().as_secs_f64();
-    Ok((report, prediction))
+    report
+}
+
+/// Tables larger than this choose between option candidates on a stride
+/// subsample first.
+const CHOICE_SUBSAMPLE_ABOVE: usize = SCAN_SUBSAMPLE_ABOVE;
+/// Rows of the candidate-choice subsample.
+const CHOICE_SUBSAMPLE_ROWS: usize = 25_000;
+/// Candidates whose metric RMSE on the choice subsample is within this
+/// factor of the best are all fitted to the whole table.
+const CHOICE_MARGIN: f64 = 1.01;
+
+/// What the screening of candidates on a subsample left out.
+#[derive(Default)]
+struct Screened {
+    /// One note per candidate left out, with its subsample error.
+    notes: Vec<String>,
+    evaluations: u64,
+    iterations: u64,
+}
+
+/// The candidates worth fitting to the whole table: all of them on a small
+/// table; on a large one, those whose full fit (search and polish) to a
+/// 1-in-k stride subsample comes within [`CHOICE_MARGIN`] of the best there.
+/// A stride subsample may miss a very sharp lobe's few samples; then every
+/// candidate fits it about equally badly and all stay in.
+fn screen_candidates<M: FitModel + Into<Material>>(
+    samples: &SampleSet,
+    config: &FitConfig,
+    candidates: Vec<M::Options>,
+) -> Result<(Vec<M::Options>, Screened)> {
+    if samples.len() <= CHOICE_SUBSAMPLE_ABOVE {
+        return Ok((candidates, Screened::default()));
+    }
+    let stride = samples.len().div_ceil(CHOICE_SUBSAMPLE_ROWS);
+    let sub = samples.filter(|k| k % stride == 0);
+    let mut scored = Vec::with_capacity(candidates.len());
+    let mut screened = Screened::default();
+    for o in candidates {
+        let (r, _) = fit_options::<M>(&sub, config, o.clone(), Instant::now(), Vec::new())?;
+        screened.evaluations += r.evaluations;
+        screened.iterations += r.iterations;
+        scored.push((r.error.metric_rmse, o));
+    }
+    let best = scored.iter().map(|(e, _)| *e).fold(f64::INFINITY, f64::min);
+    let mut kept = Vec::new();
+    for (e, o) in scored {
+        if e <= best * CHOICE_MARGIN || !best.is_finite() {
+            kept.push(o);
+        } else {
+            screened.notes.push(format!(
+                "{e:.6e} for {} on a 1-in-{stride} subsample",
+                M::options_text(&o)
+            ));
+        }
+    }
+    Ok((kept, screened))
 }
 
 /// One fit with the options fixed: set-up, search, polish, report.
@@ -384,11 +458,8 @@ fn fit_options<M: FitModel + Into<Material>>(
         notes,
         undetermined,
         uncertainty,
-        albedo: Some(crate::albedo::AlbedoTable::new(
-            &material,
-            samples.channels(),
-            &crate::albedo::REPORT_ANGLES_DEG,
-        )),
+        // filled in for the chosen fit by `with_albedo`
+        albedo: None,
         samples: samples.len(),
         material,
     };
