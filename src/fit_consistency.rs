@@ -237,12 +237,14 @@ mod problem_sums {
     }
 
     /// Brute-force Gram entries over every sample, in the table's order.
-    fn brute<M: FitModel>(pr: &Problem<'_, M>, shape: &[f64]) -> Vec<[f64; 3]> {
+    /// Per channel: Σ w A², Σ w A y, Σ w A b0 over every pair, and the
+    /// bounds Σ w, Σ w |y| that scale what the skipped pairs may hold.
+    fn brute<M: FitModel>(pr: &Problem<'_, M>, shape: &[f64]) -> Vec<[f64; 5]> {
         let s = pr.samples;
         let p = M::prepare(&pr.opts, shape);
         (0..s.channels().len())
             .map(|c| {
-                let mut g = [0.0; 3]; // Σ w A², Σ w A y, Σ w A b0
+                let mut g = [0.0; 5];
                 for k in 0..s.len() {
                     let (wi, wv) = (s.pairs().wi(k), s.pairs().wv(k));
                     if !(wi.z > 0.0 && wv.z > 0.0) {
@@ -253,6 +255,8 @@ mod problem_sums {
                     g[0] += w * a * a;
                     g[1] += w * a * s.values(c)[k];
                     g[2] += w * a * INV_PI;
+                    g[3] += w;
+                    g[4] += w * s.values(c)[k].abs();
                 }
                 g
             })
@@ -262,18 +266,24 @@ mod problem_sums {
     fn check_against_brute<M: FitModel>(pr: &Problem<'_, M>, shape: &[f64]) {
         let p = [M::prepare(&pr.opts, shape)];
         let g = pr.grams(&p, &[shape]);
+        // the lobe's scale: its parts at the peak of every model here
+        // (ωi = ωv = n: the mirror direction and the half vector are n)
+        let n = glam::DVec3::Z;
+        let [a, b] = M::lobe(&pr.opts, &M::geom(&pr.opts, n, n), &p[0]);
+        let scale = a.abs().max(b.abs());
+        let skipped = (-NEGLIGIBLE).exp() * scale;
         for (c, b) in brute(pr, shape).iter().enumerate() {
-            for (got, want) in [
-                (g[c].g[1][1], b[0]),
-                (g[c].r[1], b[1]),
-                (g[c].g[0][1], b[2]),
+            for (got, want, bound) in [
+                (g[c].g[1][1], b[0], skipped * scale * b[3]),
+                (g[c].r[1], b[1], skipped * b[4]),
+                (g[c].g[0][1], b[2], skipped * INV_PI * b[3]),
             ] {
                 // the skipped samples hold lobe values below e^−50 of the
-                // lobe's scale: a relative 1e-8 is far above that and far
-                // below any bucketing mistake
+                // lobe's scale; beyond what they may hold, a relative 1e-8
+                // is far below any bucketing mistake
                 assert!(
-                    (got - want).abs() <= 1e-8 * want.abs().max(1e-300),
-                    "{shape:?}: {got} vs {want}"
+                    (got - want).abs() <= 1e-8 * want.abs() + bound,
+                    "{shape:?}: {got} vs {want} (skipped pairs may hold {bound:e})"
                 );
             }
         }
@@ -353,5 +363,32 @@ mod problem_sums {
             }
         }
         assert_eq!(first_inactive_bucket(0.0), BUCKETS + 1);
+    }
+
+    #[test]
+    fn every_reach_lies_within_its_bucket() {
+        // reach values spread over the whole span and beyond, with the
+        // boundaries themselves and their neighbours
+        let mut reaches: Vec<f64> = (0..20_000)
+            .map(|i| 10f64.powf(-16.0 + 23.0 * f64::from(i) / 20_000.0))
+            .collect();
+        for b in 1..=BUCKETS {
+            let f = bucket_floor(b);
+            reaches.extend([f, f * (1.0 + 1e-15), f * (1.0 - 1e-15)]);
+        }
+        for r in reaches {
+            let b = bucket_of(r);
+            if b == 0 {
+                assert!(r < bucket_floor(1), "{r}");
+                continue;
+            }
+            assert!(b <= BUCKETS, "{r}");
+            assert!(bucket_floor(b) <= r, "{r} below the floor of bucket {b}");
+            if b < BUCKETS {
+                assert!(r < bucket_floor(b + 1), "{r} at or above bucket {}", b + 1);
+            }
+        }
+        // the span: the first floor below 1e-14, the last above 1e5
+        assert!(bucket_floor(1) < 1e-14 && bucket_floor(BUCKETS) > 1e5);
     }
 }

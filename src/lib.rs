@@ -37,7 +37,9 @@
 //! OpenEXR, `render` PNG images and plots, and `cli` the `brdfkit` binary.
 
 #![warn(missing_docs)]
-#![forbid(unsafe_code)]
+// One `unsafe` block in the crate, in `simd` (calling an AVX2-compiled
+// function after detecting AVX2), justified by the `models` bench.
+#![deny(unsafe_code)]
 // Numerical kernels index several parallel columns with one loop variable;
 // iterator zips of five slices would read worse.
 #![allow(clippy::needless_range_loop)]
@@ -59,6 +61,7 @@ pub mod microfacet;
 pub mod models;
 #[doc(hidden)]
 pub mod par;
+pub mod simd;
 pub mod spectrum;
 
 #[cfg(feature = "batch")]

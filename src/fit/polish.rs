@@ -40,6 +40,9 @@ struct Layout {
     nc: usize,
     lobes: usize,
     axes: usize,
+    /// Whether the lobes carry the mix part (else the mix entry is never
+    /// touched and the per-sample blocks leave it out).
+    mix: bool,
 }
 
 impl Layout {
@@ -52,6 +55,11 @@ impl Layout {
     fn mix(&self) -> usize {
         self.len() - 1
     }
+    /// Number of non-zeros of a channel's Jacobian row: ρd, each lobe's
+    /// ρs, the shape axes and the mix when there is one.
+    fn block(&self) -> usize {
+        1 + self.lobes + self.axes + usize::from(self.mix)
+    }
     /// Global indices of the non-zeros of channel `c`'s Jacobian row.
     fn row(&self, c: usize) -> Vec<usize> {
         let mut v = vec![c];
@@ -61,7 +69,9 @@ impl Layout {
         for a in 0..self.axes {
             v.push(self.axis(a));
         }
-        v.push(self.mix());
+        if self.mix {
+            v.push(self.mix());
+        }
         v
     }
 }
@@ -100,18 +110,28 @@ fn accumulate<M: FitModel>(
     range: std::ops::Range<usize>,
     cov: bool,
 ) -> Acc {
-    // the block size as a constant, so the inner loops unroll: 4 for one
-    // lobe with one shape parameter (ρd, ρs, u, t)
-    match 1 + pr.lobes + free.space.axes.len() + 1 {
-        q if q <= 3 => accumulate_q::<M, 3>(pr, metric, x, free, range, cov),
-        4 => accumulate_q::<M, 4>(pr, metric, x, free, range, cov),
-        5 => accumulate_q::<M, 5>(pr, metric, x, free, range, cov),
-        6 => accumulate_q::<M, 6>(pr, metric, x, free, range, cov),
-        _ => accumulate_q::<M, Q>(pr, metric, x, free, range, cov),
+    // the block size as a constant, so the inner loops unroll: 3 for one
+    // lobe with one shape parameter and no mix (ρd, ρs, u)
+    // (compiled with the wider vector instructions where the CPU has them)
+    macro_rules! run {
+        ($qn:expr) => {
+            crate::simd::wide(
+                #[inline(always)]
+                move || accumulate_q::<M, $qn>(pr, metric, x, free, range, cov),
+            )
+        };
+    }
+    match 1 + pr.lobes + free.space.axes.len() + usize::from(pr.mix) {
+        q if q <= 3 => run!(3),
+        4 => run!(4),
+        5 => run!(5),
+        6 => run!(6),
+        _ => run!(Q),
     }
 }
 
 /// [`accumulate`] with the block size `QN` ≥ the number of non-zeros.
+#[inline(always)]
 fn accumulate_q<M: FitModel, const QN: usize>(
     pr: &Problem<'_, M>,
     metric: Metric,
@@ -124,8 +144,9 @@ fn accumulate_q<M: FitModel, const QN: usize>(
         nc: pr.channels(),
         lobes: pr.lobes,
         axes: free.space.axes.len(),
+        mix: pr.mix,
     };
-    let q = 1 + lay.lobes + lay.axes + 1;
+    let q = lay.block();
     debug_assert!(q <= QN);
     let mut blocks = vec![[[0.0f64; QN]; QN]; lay.nc];
     let nblk = if cov { lay.nc } else { 0 };
@@ -173,7 +194,9 @@ fn accumulate_q<M: FitModel, const QN: usize>(
                 let [da, db] = grad[ax.lobe][ax.j];
                 jv[1 + lay.lobes + ai] = x.rho_s[ax.lobe][c] * (da + t * db);
             }
-            jv[q - 1] = dmix;
+            if lay.mix {
+                jv[q - 1] = dmix;
+            }
             let y = pr.y[c][k];
             let res = metric.residual(r_model, y, ci, pr.floor);
             let dres = metric.residual_derivative(r_model, y, ci, pr.floor);
@@ -184,10 +207,11 @@ fn accumulate_q<M: FitModel, const QN: usize>(
             for a in 0..QN {
                 jv[a] *= dres;
             }
+            // the upper triangle (JᵀWJ is symmetric; mirrored below)
             for a in 0..QN {
                 let wj = wk * jv[a];
                 rr[a] += wj * res;
-                for b in 0..QN {
+                for b in a..QN {
                     blk[a][b] += wj * jv[b];
                 }
             }
@@ -202,7 +226,9 @@ fn accumulate_q<M: FitModel, const QN: usize>(
                     if r2 > 0.0 {
                         reg[2] += wk;
                         reg[3] += wk * ea / r2;
-                        reg[4] += wk * r2.ln();
+                        // only compares the two noise models' likelihoods:
+                        // the vectorisable ln (≈2e-16) is more than enough
+                        reg[4] += wk * crate::fastmath::ln(r2);
                     } else {
                         reg[5] += wk * ea;
                     }
@@ -210,7 +236,7 @@ fn accumulate_q<M: FitModel, const QN: usize>(
                 let sa = wk * wk * d2;
                 let sb = sa * r2;
                 for a in 0..QN {
-                    for b in 0..QN {
+                    for b in a..QN {
                         let jj = jv[a] * jv[b];
                         ba_blocks[c][a][b] += sa * jj;
                         bb_blocks[c][a][b] += sb * jj;
@@ -232,10 +258,11 @@ fn accumulate_q<M: FitModel, const QN: usize>(
         for a in 0..q {
             jtr[idx[a]] += rhs[c][a];
             for b in 0..q {
-                jtj[(idx[a], idx[b])] += blocks[c][a][b];
+                let (lo, hi) = (a.min(b), a.max(b));
+                jtj[(idx[a], idx[b])] += blocks[c][lo][hi];
                 if let Some(s) = sums.as_mut() {
-                    s.ba[(idx[a], idx[b])] += ba_blocks[c][a][b];
-                    s.bb[(idx[a], idx[b])] += bb_blocks[c][a][b];
+                    s.ba[(idx[a], idx[b])] += ba_blocks[c][lo][hi];
+                    s.bb[(idx[a], idx[b])] += bb_blocks[c][lo][hi];
                 }
             }
         }
@@ -381,6 +408,7 @@ pub(crate) fn polish<M: FitModel>(
             nc: pr.channels(),
             lobes: pr.lobes,
             axes: free.space.axes.len(),
+            mix: pr.mix,
         },
         free,
     };

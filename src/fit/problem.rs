@@ -35,11 +35,6 @@ pub(crate) type Grams = Vec<Gram<MAX_RAW>>;
 /// (the final error pass and the polish of a non-linear metric visit every
 /// sample).
 pub(crate) const NEGLIGIBLE: f64 = 50.0;
-/// Number of finite reach buckets, geometric between the two ends.
-pub(crate) const BUCKETS: usize = 96;
-/// The reach of the first and the last bucket boundary.
-const REACH_SPAN: (f64, f64) = (1e-14, 1e6);
-
 /// The table with its metric weights and precomputed geometry.
 #[derive(Debug, Clone)]
 pub(crate) struct Problem<'a, M: FitModel> {
@@ -79,24 +74,61 @@ pub(crate) struct Problem<'a, M: FitModel> {
     tail: Vec<Vec<[f64; 6]>>,
 }
 
+/// Reach buckets per octave: the boundaries are 2^e·(1 + j/4), read off a
+/// reach's exponent and two leading mantissa bits (exact, and no logarithm
+/// in the set-up's per-sample pass).
+const PER_OCTAVE: usize = 4;
+/// The octaves of finite buckets: reach in [2^MIN_EXP, 2^MAX_EXP) — about
+/// 7·10⁻¹⁵ to 10⁶; below goes to bucket 0, above to the last finite one.
+const MIN_EXP: i32 = -47;
+const MAX_EXP: i32 = 20;
+/// Number of finite reach buckets.
+pub(crate) const BUCKETS: usize = (MAX_EXP - MIN_EXP) as usize * PER_OCTAVE;
+
+/// The geometry and reach bucket of pairs `start..start + out.len()` (the
+/// default and `BUCKETS + 1` below the horizon).
+#[inline(always)]
+fn geometry_rows<M: FitModel>(
+    opts: &M::Options,
+    p: &crate::brdf::DirectionPairs,
+    start: usize,
+    out: &mut [(M::Geom, usize)],
+) {
+    for (i, row) in out.iter_mut().enumerate() {
+        let (wi, wv) = (p.wi(start + i), p.wv(start + i));
+        if wi.z > 0.0 && wv.z > 0.0 {
+            let g = M::geom(opts, wi, wv);
+            *row = (g, bucket_of(M::reach(opts, &g)));
+        }
+    }
+}
+
 /// The bucket of a reach value: 0 below the first boundary, `BUCKETS + 1`
-/// for a lobe that is exactly zero there.
+/// for a lobe that is exactly zero there (reach +∞ or NaN). Every reach r
+/// in bucket b ≥ 1 has `bucket_floor(b) ≤ r`.
+#[inline]
 pub(crate) fn bucket_of(reach: f64) -> usize {
     if reach.is_nan() || reach == f64::INFINITY {
         return BUCKETS + 1;
     }
-    if reach < REACH_SPAN.0 {
+    if !(reach >= f64::from(MIN_EXP).exp2()) {
         return 0;
     }
-    let step = (REACH_SPAN.1 / REACH_SPAN.0).ln() / (BUCKETS - 1) as f64;
-    let b = ((reach / REACH_SPAN.0).ln() / step).floor() + 1.0;
-    (b.max(1.0) as usize).min(BUCKETS)
+    if reach >= f64::from(MAX_EXP).exp2() {
+        return BUCKETS;
+    }
+    // a normal positive number: exponent and the two leading mantissa bits
+    let bits = reach.to_bits();
+    let e = ((bits >> 52) & 0x7ff) as i64 - 1023 - i64::from(MIN_EXP);
+    let q = ((bits >> 50) & 3) as i64;
+    (e * PER_OCTAVE as i64 + q) as usize + 1
 }
 
-/// The lower reach boundary of bucket `b` ≥ 1.
+/// The lower reach boundary of bucket `b` in 1..=`BUCKETS` (exact).
 pub(crate) fn bucket_floor(b: usize) -> f64 {
-    let step = (REACH_SPAN.1 / REACH_SPAN.0).ln() / (BUCKETS - 1) as f64;
-    REACH_SPAN.0 * (step * (b - 1) as f64).exp()
+    let j = b - 1;
+    let e = MIN_EXP + (j / PER_OCTAVE) as i32;
+    f64::from(e).exp2() * (1.0 + (j % PER_OCTAVE) as f64 / PER_OCTAVE as f64)
 }
 
 /// The first bucket no lobe of sharpness `s` reaches: every sample in it and
@@ -131,15 +163,16 @@ impl<'a, M: FitModel> Problem<'a, M> {
         let floor = Metric::relative_floor(y_max);
 
         // Geometry and reach in the table's order.
-        let rows = crate::par::map_collect(n, |k| {
-            let (wi, wv) = (p.wi(k), p.wv(k));
-            if M::HAS_LOBE && wi.z > 0.0 && wv.z > 0.0 {
-                let g = M::geom(&opts, wi, wv);
-                (g, bucket_of(M::reach(&opts, &g)))
-            } else {
-                (M::Geom::default(), BUCKETS + 1)
-            }
-        });
+        let mut rows = vec![(M::Geom::default(), BUCKETS + 1); n];
+        if M::HAS_LOBE {
+            let opts = &opts;
+            crate::par::fill_chunks(&mut rows, CHUNK, |start, chunk| {
+                crate::simd::wide(
+                    #[inline(always)]
+                    move || geometry_rows::<M>(opts, p, start, chunk),
+                );
+            });
+        }
         // Counting sort into buckets (stable).
         let mut count = vec![0usize; BUCKETS + 3];
         for (_, b) in &rows {
@@ -400,7 +433,7 @@ impl<'a, M: FitModel> Problem<'a, M> {
 
     /// The lobe parts of lobe `prepared` over samples `range` into `a`, `b`
     /// (same length as the range), through the model's own lobe.
-    #[inline]
+    #[inline(always)]
     fn fill_lobe(
         &self,
         prepared: &M::Prepared,
@@ -418,6 +451,7 @@ impl<'a, M: FitModel> Problem<'a, M> {
 
     /// The lobe parts of every lobe over `range`: `parts[2l]` = Aₗ,
     /// `parts[2l + 1]` = Bₗ.
+    #[inline(always)]
     fn lobe_parts(&self, prepared: &[M::Prepared], range: std::ops::Range<usize>) -> Vec<Vec<f64>> {
         let len = range.len();
         let mut parts = vec![vec![0.0; len]; 2 * self.lobes];
@@ -430,6 +464,7 @@ impl<'a, M: FitModel> Problem<'a, M> {
 
     /// Accumulates the shape-dependent entries of the Gram matrices over
     /// samples `range`, for every channel.
+    #[inline(always)]
     fn accumulate_range(&self, prepared: &[M::Prepared], range: std::ops::Range<usize>) -> Grams {
         let nc = self.channels();
         let mut out = vec![Gram::<MAX_RAW>::default(); nc];
@@ -528,11 +563,19 @@ impl<'a, M: FitModel> Problem<'a, M> {
                 n,
                 CHUNK,
                 || vec![Gram::<MAX_RAW>::default(); nc],
-                |r| self.accumulate_range(prepared, r),
+                |r| {
+                    crate::simd::wide(
+                        #[inline(always)]
+                        move || self.accumulate_range(prepared, r),
+                    )
+                },
                 add,
             )
         } else {
-            self.accumulate_range(prepared, 0..n)
+            crate::simd::wide(
+                #[inline(always)]
+                move || self.accumulate_range(prepared, 0..n),
+            )
         };
         add(dynamic, self.static_part.clone())
     }
@@ -680,6 +723,7 @@ impl Solution {
 /// Σ w s1², Σ w s1 s2, Σ w s2² over the slices, in four independent lanes
 /// so the compiler vectorises the reductions without reassociating one
 /// chain; `TWO = false` skips every s2 term.
+#[inline(always)]
 fn lane_sums<const TWO: bool, const FIRST: bool>(
     w: &[f64],
     b0: &[f64],

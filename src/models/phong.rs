@@ -375,22 +375,38 @@ impl Brdf for Phong {
     }
 
     fn eval_batch(&self, lambda_nm: f64, p: DirectionPairsRef<'_>, out: &mut [f64]) {
-        let n = p.len().min(out.len());
         let kd = self.rho_d.at(lambda_nm) * INV_PI;
         let ks = self.rho_s.at(lambda_nm);
         let o = self.options();
         let prep = <Phong as FitModel>::prepare(&o, &[self.f]);
-        let (ix, iy, iz) = (&p.wi_x[..n], &p.wi_y[..n], &p.wi_z[..n]);
-        let (vx, vy, vz) = (&p.wv_x[..n], &p.wv_y[..n], &p.wv_z[..n]);
-        let out = &mut out[..n];
-        for k in 0..n {
-            let above = iz[k] > 0.0 && vz[k] > 0.0;
-            // the same geometry and lobe as `eval_dir`, from components
-            let c = lobe_cosine(o.lobe, ix[k], iy[k], iz[k], vx[k], vy[k], vz[k]);
-            let [a, _] = <Phong as FitModel>::lobe(&o, &crate::fastmath::ln(c), &prep);
-            let v = if ks == 0.0 { kd } else { kd + ks * a };
-            out[k] = if above { v } else { 0.0 };
-        }
+        crate::simd::wide(
+            #[inline(always)]
+            move || batch(o, prep, kd, ks, p, out),
+        );
+    }
+}
+
+/// The loop of [`Phong::eval_batch`]: the same geometry and lobe as
+/// `eval_dir`, from components.
+#[inline(always)]
+fn batch(
+    o: PhongOptions,
+    prep: PhongPrepared,
+    kd: f64,
+    ks: f64,
+    p: DirectionPairsRef<'_>,
+    out: &mut [f64],
+) {
+    let n = p.len().min(out.len());
+    let (ix, iy, iz) = (&p.wi_x[..n], &p.wi_y[..n], &p.wi_z[..n]);
+    let (vx, vy, vz) = (&p.wv_x[..n], &p.wv_y[..n], &p.wv_z[..n]);
+    let out = &mut out[..n];
+    for k in 0..n {
+        let above = iz[k] > 0.0 && vz[k] > 0.0;
+        let c = lobe_cosine(o.lobe, ix[k], iy[k], iz[k], vx[k], vy[k], vz[k]);
+        let [a, _] = <Phong as FitModel>::lobe(&o, &crate::fastmath::ln(c), &prep);
+        let v = if ks == 0.0 { kd } else { kd + ks * a };
+        out[k] = if above { v } else { 0.0 };
     }
 }
 
