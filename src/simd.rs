@@ -53,7 +53,10 @@ mod tests {
                 .map(|&v| (crate::fastmath::exp(v) * crate::fastmath::ln(v.abs() + 0.5)).to_bits())
                 .collect()
         };
-        let a = wide(|| run(&xs));
+        let a = wide(
+            #[inline(always)]
+            || run(&xs),
+        );
         let b = run(&xs);
         assert_eq!(a, b);
     }
