@@ -455,7 +455,7 @@ fn push_path(out: &mut Vec<PathBuf>, p: &Path) -> Result<()> {
 }
 
 /// Extensions of the table files a directory search picks up.
-pub const TABLE_EXTENSIONS: [&str; 5] = ["csv", "binary", "astm", "exr", "bsdf"];
+pub const TABLE_EXTENSIONS: [&str; 6] = ["csv", "binary", "astm", "exr", "bsdf", "bin"];
 
 /// True when `p` has one of [`TABLE_EXTENSIONS`] (any case). Content
 /// sniffing alone would take any `KEY value` text file for ASTM.

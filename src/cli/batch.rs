@@ -16,9 +16,9 @@ Examples:
   brdfkit batch ../shared/data/merl --models phong,cook-torrance -o merl.jsonl
   brdfkit batch a.csv b.binary @more.txt --metric cosine --max-theta 80 -o fits.jsonl
 
-INPUT is a table file (CSV, MERL .binary, ASTM .astm, EXR, RGL .bsdf), a
-directory (searched recursively for files named .csv, .binary, .astm, .exr or
-.bsdf, in name order), or
+INPUT is a table file (CSV, MERL .binary, ASTM .astm, EXR, RGL .bsdf, UTIA
+.bin), a directory (searched recursively for files named .csv, .binary, .astm,
+.exr, .bsdf or .bin, in name order), or
 @LIST, a manifest with one path a line (relative to the manifest's folder;
 blank lines and # comments skipped). Every input is fitted with every model in
 parallel; each fit appends one JSON line to RESULTS as soon as it ends: the

@@ -144,6 +144,7 @@ fn tabulated(
     let note = match format_of_bytes(bytes, file)? {
         Format::Merl | Format::Exr => "trilinear interpolation in the measured MERL table",
         Format::Rgl => "the RGL table evaluated as Mitsuba 3's measured plugin does",
+        Format::Utia => "linear interpolation in each angle of the measured UTIA table",
         Format::Astm if samples <= MAX_NEAREST_SAMPLES => {
             "the nearest measured sample (blocky where the table is sparse)"
         }

@@ -21,15 +21,18 @@ Examples:
   brdfkit eval --material fit.json queries.csv
   brdfkit eval --data blue-metallic-paint.binary queries.csv
   brdfkit eval --data acrylic.bsdf queries.csv
+  brdfkit eval --data m003_carpet01.bin queries.csv
 
 --material evaluates the material in a JSON file: a material
 ({\"model\": \"phong\", \"params\": {...}}) or the output of `brdfkit fit --json`
 (its \"material\" field), with the same output as --model.
 
---data evaluates a tabulated table (MERL .binary, RGL .bsdf, UTIA, EXR) as the
-library's tabulated Brdf does (MERL: trilinear; RGL: Mitsuba 3's measured
-plugin divided by cos θv; UTIA: bilinear in each angle), with the same output
-columns: r, g, b for an RGB table, value for a spectral one (at lambda_nm).
+--data evaluates a tabulated table (MERL .binary, RGL .bsdf, UTIA .bin, EXR) as
+the library's tabulated Brdf does (MERL: trilinear; RGL: Mitsuba 3's measured
+plugin divided by cos θv; UTIA: linear in each of θi, φi, θv, φv, φ periodic,
+the 60°–75° interval extended linearly to 90°, clamped at 0), with the same
+output columns: r, g, b for an RGB table, value for a spectral one (at
+lambda_nm).
 
 QUERIES.csv has a header with theta_i, phi_i, theta_v, phi_v in radians (or the
 same names with _deg), optionally lambda_nm; other columns are copied through.
@@ -77,7 +80,7 @@ fn target(args: &Args) -> anyhow::Result<(Box<dyn Brdf>, bool)> {
         let rgb = match format_of(path)? {
             Format::Rgl => matches!(rgl::RglTable::read(path)?.colour(), rgl::RglColour::Rgb),
             Format::Astm | Format::Csv => anyhow::bail!(
-                "{}: --data takes a tabulated table (MERL .binary, RGL .bsdf, UTIA, EXR), \
+                "{}: --data takes a tabulated table (MERL .binary, RGL .bsdf, UTIA .bin, EXR), \
                  not a sample list",
                 path.display()
             ),

@@ -18,8 +18,8 @@ Examples:
   brdfkit fit blue.binary --model phong --fix lobe=halfway --metric cosine --max-theta 80
   brdfkit fit chrome.binary --model cook-torrance --lobes 2 --fix d=ggx,g=smith
 
-FILE may be CSV, MERL .binary, ASTM .astm, RGL .bsdf or EXR (detected by
-content and extension); `-` reads standard input (not EXR), and pipes work too.
+FILE may be CSV, MERL .binary, ASTM .astm, RGL .bsdf, UTIA .bin or EXR
+(detected by content, extension and, for UTIA, size); `-` reads standard input (not EXR), and pipes work too.
 --fix takes options and fixed values (k=v,…), which are not optimised; a bad
 name or value there is a usage error (exit 2).
 Metrics (each an integral over all direction pairs, estimated with the table's

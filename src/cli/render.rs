@@ -9,10 +9,11 @@ use std::path::{Path, PathBuf};
 /// Arguments of `brdfkit render`.
 #[derive(Debug, clap::Args)]
 #[command(
-    group(clap::ArgGroup::new("what").required(true).args(["material", "seed_figures"])),
+    group(clap::ArgGroup::new("what").required(true).args(["material", "data", "seed_figures"])),
     after_help = "\
 Examples:
   brdfkit render --material phong.json -o phong.png
+  brdfkit render --data blue-metallic-paint.binary -o blue.png
   brdfkit render --seed-figures -o figures
 
 MAT.json is a material, e.g.
@@ -32,29 +33,41 @@ own wavelengths, integrated to XYZ, then linear sRGB (a white Lambertian comes
 out as the RGB path's white). Other materials, and spectral ones with
 --rgb-approx, are evaluated at 610, 550 and 465 nm for r, g, b.
 
+With --data, TABLE is a tabulated table (MERL .binary, RGL .bsdf, UTIA .bin,
+EXR), rendered the same way through its own lookup (as `eval --data`) at 610,
+550 and 465 nm; OUT names the PNG and its EXR twin as with --material.
+
 With --seed-figures, OUT is a directory (created if missing) that receives the
 lecture's rows of spheres, one PNG and one EXR per row: ambient coefficient
 rising, diffuse coefficient rising, specular coefficient rising, specular
 exponent falling, the full Phong model in colour, and mirror against halfway
 lobes. --size is then the size of each sphere (128 by default); --supersample
-and --rgb-approx apply to --material only and are refused with --seed-figures.
+(--material, --data) and --rgb-approx (--material) are refused with
+--seed-figures.
 
 Existing files are kept unless --force (exit 1, nothing written).")]
 pub struct Args {
     /// Render the material in this JSON file.
     #[arg(long, value_name = "MAT.json")]
     material: Option<PathBuf>,
+    /// Render a tabulated table (MERL, RGL, UTIA, EXR) instead of a material.
+    #[arg(long, value_name = "TABLE")]
+    data: Option<PathBuf>,
+    /// Where a MERL cell stands (with --data): lower (default) or centre.
+    #[arg(long, value_name = "lower|centre", default_value = "lower", value_parser = super::parse_merl_cell)]
+    merl_cell: brdfkit::measured::merl::MerlCell,
     /// Draw the lecture's rows of spheres into the directory OUT.
     #[arg(long)]
     seed_figures: bool,
-    /// Output: the image (PNG and EXR) for --material, a directory for --seed-figures.
+    /// Output: the image (PNG and EXR) for --material or --data, a directory
+    /// for --seed-figures.
     #[arg(short = 'o', long = "output", value_name = "OUT")]
     output: PathBuf,
     /// Image size in pixels (each sphere's size with --seed-figures).
     #[arg(long, value_name = "N")]
     size: Option<usize>,
-    /// Samples per pixel along each axis, for antialiasing (--material only;
-    /// 2 by default).
+    /// Samples per pixel along each axis, for antialiasing (--material or
+    /// --data; 2 by default).
     #[arg(long, value_name = "N")]
     supersample: Option<usize>,
     /// Render a spectral material at 610, 550 and 465 nm for r, g, b instead
@@ -159,9 +172,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         return Ok(());
     }
-    let Some(mat_path) = args.material else {
-        return Err(usage("give --material MAT.json or --seed-figures"));
-    };
     let (png, exr) = image_paths(&args.output)?;
     if !args.force {
         for p in [&png, &exr] {
@@ -170,15 +180,22 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             }
         }
     }
-    let text = std::fs::read_to_string(&mat_path)
-        .with_context(|| format!("reading {}", mat_path.display()))?;
-    let material =
-        parse_material(&text).with_context(|| format!("{}: not a material", mat_path.display()))?;
     let opts = SphereOptions {
         size: args.size.unwrap_or(256),
         supersample: args.supersample.unwrap_or(2),
         ..SphereOptions::default()
     };
+    if let Some(table) = &args.data {
+        let img = render_table(table, args.merl_cell, &opts)?;
+        return write_images(&img, &png, &exr, args.force);
+    }
+    let Some(mat_path) = args.material else {
+        return Err(usage("give --material MAT.json, --data TABLE or --seed-figures"));
+    };
+    let text = std::fs::read_to_string(&mat_path)
+        .with_context(|| format!("reading {}", mat_path.display()))?;
+    let material =
+        parse_material(&text).with_context(|| format!("{}: not a material", mat_path.display()))?;
     let img = if args.rgb_approx {
         render_brdf_sphere(material.as_brdf(), &opts)
     } else {
@@ -186,9 +203,42 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         // others at the representative wavelengths.
         render_material_sphere(&material, &opts)
     };
-    img.write_png(&png, args.force)?;
+    write_images(&img, &png, &exr, args.force)
+}
+
+/// The sphere of the tabulated table `path` (refused for sample lists).
+fn render_table(
+    path: &Path,
+    merl_cell: brdfkit::measured::merl::MerlCell,
+    opts: &SphereOptions,
+) -> anyhow::Result<brdfkit::render::Image> {
+    use brdfkit::measured::{format_of, load_brdf_with, Format, LoadOptions};
+    if matches!(format_of(path)?, Format::Astm | Format::Csv) {
+        anyhow::bail!(
+            "{}: --data takes a tabulated table (MERL .binary, RGL .bsdf, UTIA .bin, EXR), \
+             not a sample list",
+            path.display()
+        );
+    }
+    let load = LoadOptions {
+        merl_cell,
+        ..LoadOptions::default()
+    };
+    let brdf =
+        load_brdf_with(path, &load).with_context(|| format!("reading {}", path.display()))?;
+    Ok(render_brdf_sphere(&brdf, opts))
+}
+
+/// Writes the PNG and the EXR and prints their paths.
+fn write_images(
+    img: &brdfkit::render::Image,
+    png: &Path,
+    exr: &Path,
+    force: bool,
+) -> anyhow::Result<()> {
+    img.write_png(png, force)?;
     println!("{}", png.display());
-    img.write_exr(&exr, args.force)?;
+    img.write_exr(exr, force)?;
     println!("{}", exr.display());
     Ok(())
 }

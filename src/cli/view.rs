@@ -22,10 +22,10 @@ Every model is fitted to every FILE on start (progress on stderr); then the
 page's URL, http://127.0.0.1:PORT/, is printed alone on a line of stdout and
 the server runs until SIGINT (Ctrl-C) or SIGTERM (exit 130 or 143). It listens
 on 127.0.0.1 only. Every picture is computed by brdfkit: spheres of the data
-(gridded tables: MERL, EXR, RGL) and of each fit, polar incidence-plane
+(gridded tables: MERL, EXR, RGL, UTIA) and of each fit, polar incidence-plane
 slices, error against run time. The JSON API is in the README.")]
 pub struct Args {
-    /// Tables to show: CSV, MERL .binary, ASTM .astm, EXR or RGL .bsdf
+    /// Tables to show: CSV, MERL .binary, ASTM .astm, EXR, RGL .bsdf or UTIA .bin
     /// (default: the bundled fixture).
     files: Vec<PathBuf>,
     /// Port on 127.0.0.1 (0: any free port).

@@ -7,6 +7,7 @@
 //! | CSV (DESIGN §6) | [`csv`] | mono, RGB or spectral [`SampleSet`] |
 //! | OpenEXR, MERL layout (feature `exr`) | `exr` | [`merl::MerlTable`] |
 //! | RGL `.bsdf` (Dupuy & Jakob 2018; Mitsuba 3 tensor file) | [`rgl`] | [`rgl::RglTable`] → RGB or spectral [`SampleSet`], [`Brdf`] |
+//! | UTIA `.bin` (Filip & Vávra 2014; headerless f64 table) | [`utia`] | [`utia::UtiaTable`] → RGB [`SampleSet`], [`Brdf`] |
 //!
 //! [`load_samples`] and [`load_brdf`] pick the format by content and
 //! extension ([`detect_format`]). They read their input once, into memory,
@@ -23,6 +24,7 @@ pub mod queries;
 pub mod rgl;
 pub mod samples;
 pub(crate) mod text;
+pub mod utia;
 
 use crate::brdf::Brdf;
 use crate::error::Position;
@@ -43,10 +45,12 @@ pub enum Format {
     Exr,
     /// RGL `.bsdf` (Mitsuba 3 tensor file).
     Rgl,
+    /// UTIA `.bin` (headerless f64 table).
+    Utia,
 }
 
 impl Format {
-    /// The format's name: `merl`, `astm`, `csv`, `exr`.
+    /// The format's name: `merl`, `astm`, `csv`, `exr`, `rgl`, `utia`.
     #[must_use]
     pub fn name(self) -> &'static str {
         match self {
@@ -55,6 +59,7 @@ impl Format {
             Format::Csv => "csv",
             Format::Exr => "exr",
             Format::Rgl => "rgl",
+            Format::Utia => "utia",
         }
     }
 }
@@ -80,16 +85,27 @@ pub struct LoadOptions {
 ///    E1392 header (a `NUM_POINTS n` and a `VARS …` line among the first
 ///    lines, before any data) → ASTM, whatever the extension;
 /// 2. the extension (case-insensitive): `.binary` → MERL, `.astm` → ASTM,
-///    `.csv` → CSV, `.exr` → EXR, `.bsdf` → RGL (so a broken `.binary` file gets the MERL
-///    reader's error);
+///    `.csv` → CSV, `.exr` → EXR, `.bsdf` → RGL, `.bin` → UTIA (so a broken
+///    `.binary` file gets the MERL reader's error, a `.bin` file of the
+///    wrong length the UTIA reader's);
 /// 3. text sniffing of the first non-blank line: a header name list with a
 ///    comma and without spaces inside names (`theta_i,phi_i,…`) → CSV; a
 ///    `KEY value` line (a key that starts with a letter or `_`, whitespace,
 ///    a value) → ASTM.
 ///
-/// `None` when nothing matches.
+/// `None` when nothing matches. [`detect_format_sized`] also knows the
+/// input's length, which recognises a UTIA table by its size.
 #[must_use]
 pub fn detect_format(path: &Path, head: &[u8]) -> Option<Format> {
+    detect_format_sized(path, head, None)
+}
+
+/// [`detect_format`] for an input of `len` bytes (when known): between the
+/// extension and the text sniffing, an input of exactly
+/// [`utia::FILE_LEN`] bytes whose head is not text (it holds a NUL byte or
+/// invalid UTF-8) is UTIA — a UTIA file has no header to recognise it by.
+#[must_use]
+pub fn detect_format_sized(path: &Path, head: &[u8], len: Option<u64>) -> Option<Format> {
     if head.starts_with(&EXR_MAGIC) {
         return Some(Format::Exr);
     }
@@ -116,7 +132,11 @@ pub fn detect_format(path: &Path, head: &[u8]) -> Option<Format> {
         Some("csv") => return Some(Format::Csv),
         Some("exr") => return Some(Format::Exr),
         Some("bsdf") => return Some(Format::Rgl),
+        Some("bin") => return Some(Format::Utia),
         _ => {}
+    }
+    if len == Some(utia::FILE_LEN as u64) && !looks_like_text(head) {
+        return Some(Format::Utia);
     }
     let text = String::from_utf8_lossy(head);
     let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
@@ -137,6 +157,18 @@ pub fn detect_format(path: &Path, head: &[u8]) -> Option<Format> {
         }
     }
     None
+}
+
+/// True when `head` could be the start of a text file: no NUL byte, and
+/// valid UTF-8 up to a character its end may cut.
+fn looks_like_text(head: &[u8]) -> bool {
+    if head.contains(&0) {
+        return false;
+    }
+    match std::str::from_utf8(head) {
+        Ok(_) => true,
+        Err(e) => e.error_len().is_none(),
+    }
 }
 
 /// True when the first lines of `head` are an ASTM E1392 header: `KEY value`
@@ -207,27 +239,34 @@ fn head_of(path: &Path) -> Result<Vec<u8>> {
 /// the format is not recognised.
 pub fn format_of(path: &Path) -> Result<Format> {
     let head = head_of(path)?;
-    format_of_bytes(&head, path)
+    let len = std::fs::metadata(path).ok().map(|m| m.len());
+    detect_format_sized(path, &head, len).ok_or_else(|| unrecognised(path))
 }
 
-/// The format of an input from its bytes (or their start) and its name.
+/// The format of an input from its bytes and its name (`bytes.len()` is
+/// taken as the input's length, [`detect_format_sized`]).
 ///
 /// # Errors
 /// [`Error::Parse`] (byte offset 0) when the format is not recognised.
 pub fn format_of_bytes(bytes: &[u8], path: &Path) -> Result<Format> {
-    detect_format(path, bytes).ok_or_else(|| {
-        Error::parse(
-            path,
-            Position::Byte(0),
-            "unrecognised format: not MERL .binary, ASTM E1392 text, CSV, OpenEXR or RGL \
-             .bsdf (name the file .binary, .astm, .csv, .exr or .bsdf to choose)",
-        )
-    })
+    detect_format_sized(path, bytes, Some(bytes.len() as u64)).ok_or_else(|| unrecognised(path))
+}
+
+/// The error for an input whose format is not recognised.
+fn unrecognised(path: &Path) -> Error {
+    Error::parse(
+        path,
+        Position::Byte(0),
+        "unrecognised format: not MERL .binary, ASTM E1392 text, CSV, OpenEXR, RGL .bsdf or \
+         UTIA .bin (name the file .binary, .astm, .csv, .exr, .bsdf or .bin to choose)",
+    )
 }
 
 /// Loads a measured sample table from `path`, whatever its format
 /// ([`detect_format`]): MERL and EXR give RGB tables weighted by cell solid
-/// angle ([`merl::MerlTable::to_samples`]), ASTM and CSV give their rows.
+/// angle ([`merl::MerlTable::to_samples`]), RGL and UTIA tables their nodes
+/// weighted by their measure ([`rgl::RglTable::to_samples`],
+/// [`utia::UtiaTable::to_samples`]), ASTM and CSV give their rows.
 /// `opts.max_theta` drops samples with θi or θv beyond it.
 ///
 /// # Errors
@@ -266,6 +305,7 @@ pub fn load_samples_from_bytes(bytes: &[u8], path: &Path, opts: &LoadOptions) ->
         Format::Csv => Ok(cut(csv::parse(bytes, &name)?)),
         Format::Exr => exr_from_disk(path)?.to_samples_with(opts.max_theta, opts.merl_cell),
         Format::Rgl => Ok(cut(rgl::RglTable::from_bytes(bytes, &name)?.to_samples()?)),
+        Format::Utia => Ok(cut(utia::UtiaTable::from_bytes(bytes, &name)?.to_samples()?)),
     }
 }
 
@@ -296,7 +336,8 @@ fn load_exr_table(path: &Path) -> Result<merl::MerlTable> {
 }
 
 /// Loads a measured BRDF from `path` as a [`Brdf`] for comparison: MERL and
-/// EXR tables as [`merl::MerlBrdf`] with trilinear lookup; ASTM and CSV tables
+/// EXR tables as [`merl::MerlBrdf`] with trilinear lookup; RGL and UTIA tables
+/// as [`rgl::RglTable`] and [`utia::UtiaTable`] (their own lookups); ASTM and CSV tables
 /// as [`nearest::NearestSampleBrdf`] (nearest measured pair, isotropic and
 /// reciprocal; a linear scan per evaluation).
 ///
@@ -332,6 +373,7 @@ pub fn load_brdf_from_bytes(
         Format::Merl => merl::MerlTable::from_bytes(bytes, &name)?,
         Format::Exr => exr_from_disk(path)?,
         Format::Rgl => return Ok(Box::new(rgl::RglTable::from_bytes(bytes, &name)?)),
+        Format::Utia => return Ok(Box::new(utia::UtiaTable::from_bytes(bytes, &name)?)),
         Format::Astm | Format::Csv => {
             let s = load_samples_from_bytes(bytes, path, &LoadOptions::default())?;
             // Both readers reject tables without rows.

@@ -41,7 +41,7 @@ pub struct Dataset {
     pub format: Format,
     /// The samples (the fits' data, and the data points of the slices).
     pub samples: SampleSet,
-    /// The table as a BRDF, for gridded formats (MERL, EXR, RGL): the data
+    /// The table as a BRDF, for gridded formats (MERL, EXR, RGL, UTIA): the data
     /// sphere and the data curve of the slices. `None` for scattered
     /// samples (CSV, ASTM), which have no grid to interpolate.
     pub table: Option<Box<dyn Brdf>>,
@@ -122,7 +122,7 @@ impl Session {
         }
         let format = format_of_bytes(bytes, path)?;
         let table = match format {
-            Format::Merl | Format::Exr | Format::Rgl => {
+            Format::Merl | Format::Exr | Format::Rgl | Format::Utia => {
                 Some(load_brdf_from_bytes(bytes, path, &opts)?)
             }
             Format::Csv | Format::Astm => None,
