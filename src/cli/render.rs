@@ -190,7 +190,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         return write_images(&img, &png, &exr, args.force);
     }
     let Some(mat_path) = args.material else {
-        return Err(usage("give --material MAT.json, --data TABLE or --seed-figures"));
+        return Err(usage(
+            "give --material MAT.json, --data TABLE or --seed-figures",
+        ));
     };
     let text = std::fs::read_to_string(&mat_path)
         .with_context(|| format!("reading {}", mat_path.display()))?;

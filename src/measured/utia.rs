@@ -109,7 +109,11 @@ pub fn theta_band(i: usize) -> f64 {
     let half = 0.5 * theta_step();
     let t = theta_node(i);
     let a = if i == 0 { 0.0 } else { t - half };
-    let b = if i + 1 == N_THETA { FRAC_PI_2 } else { t + half };
+    let b = if i + 1 == N_THETA {
+        FRAC_PI_2
+    } else {
+        t + half
+    };
     // cos a − cos b = 2 sin((a+b)/2) sin((b−a)/2), accurate for small bands.
     2.0 * (0.5 * (a + b)).sin() * (0.5 * (b - a)).sin()
 }
@@ -198,7 +202,11 @@ impl UtiaTable {
             )));
         }
         if let Some(n) = stored.iter().position(|v| !v.is_finite()) {
-            return Err(Error::Data(format!("UTIA {} is {}", describe(n), stored[n])));
+            return Err(Error::Data(format!(
+                "UTIA {} is {}",
+                describe(n),
+                stored[n]
+            )));
         }
         Ok(UtiaTable { stored })
     }
