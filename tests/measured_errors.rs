@@ -5,6 +5,8 @@
 
 use brdfkit::error::Position;
 use brdfkit::measured::merl::{MerlTable, CELLS, FILE_LEN, HEADER_LEN};
+use brdfkit::measured::rgl::RglTable;
+use brdfkit::measured::utia::{self, UtiaTable};
 use brdfkit::measured::{astm, csv, load_samples, LoadOptions};
 use brdfkit::{Error, Result, SampleSet};
 use proptest::prelude::*;
@@ -218,6 +220,245 @@ fn merl_file_header_is_checked_before_allocating() {
         assert!(r.contains("90×90×180"), "{r}");
     } else {
         eprintln!("note: sparse files unsupported here; skipped the large-file case");
+    }
+}
+
+#[test]
+fn merl_header_claiming_2_pow_40_cells_fails_before_allocating() {
+    // 16384 × 8192 × 8192 = 2⁴⁰ cells (a 26 TB table) on a 112-byte file:
+    // refused from the header and the file's length, at the dims' offset.
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("huge.binary");
+    let mut b = merl_header([1 << 14, 1 << 13, 1 << 13]);
+    b.extend_from_slice(&[0; 100]);
+    std::fs::write(&f, &b).unwrap();
+    for (r, name) in [
+        (MerlTable::read(&f), "huge.binary"),
+        (merl_parse(&b), "bad.binary"),
+    ] {
+        let (p, r) = parse_err(r, name);
+        assert_eq!(byte(&p), 0);
+        assert!(
+            r.contains("dims 16384×8192×8192") && r.contains("holds 112"),
+            "{r}"
+        );
+    }
+}
+
+// ---------------------------------------------------------------- UTIA
+
+/// A valid UTIA file: value n is n mod 97 (a few negative: clamped, not errors).
+fn utia_bytes() -> Vec<u8> {
+    (0..utia::VALUES)
+        .flat_map(|n| {
+            let v = if n % 1009 == 3 { -0.5 } else { (n % 97) as f64 };
+            v.to_le_bytes()
+        })
+        .collect()
+}
+
+fn utia_parse(bytes: &[u8]) -> Result<UtiaTable> {
+    UtiaTable::from_bytes(bytes, Path::new("bad.bin"))
+}
+
+#[test]
+fn utia_valid_file_with_negative_values_reads() {
+    let t = utia_parse(&utia_bytes()).unwrap();
+    // n = 3 is negative: 0 in the BRDF; n = 4 is 4/140.
+    assert_eq!(t.value(0, 0, 0, 0, 3), 0.0);
+    assert_eq!(t.value(0, 0, 0, 0, 4), 4.0 / 140.0);
+}
+
+#[test]
+fn utia_truncated_and_empty() {
+    let b = utia_bytes();
+    for n in [0, 7, 8, utia::FILE_LEN / 2, utia::FILE_LEN - 5] {
+        let (p, r) = parse_err(utia_parse(&b[..n]), "bad.bin");
+        assert_eq!(byte(&p), n as u64);
+        assert!(r.contains("truncated") && r.contains("1990656"), "{n}: {r}");
+    }
+}
+
+#[test]
+fn utia_trailing_bytes() {
+    let mut b = utia_bytes();
+    b.extend_from_slice(b"xyz");
+    let (p, r) = parse_err(utia_parse(&b), "bad.bin");
+    assert_eq!(byte(&p), utia::FILE_LEN as u64);
+    assert!(r.contains("3 bytes after"), "{r}");
+}
+
+#[test]
+fn utia_nan_and_inf_name_the_value_and_offset() {
+    // Green channel, θi node 1 (15°), φi node 2 (15°), θv node 3 (45°), φv node 4 (30°).
+    let n = utia::utia_index(1, 1, 2, 3, 4);
+    for (bad, name) in [
+        (f64::NAN, "NaN"),
+        (f64::INFINITY, "inf"),
+        (f64::NEG_INFINITY, "-inf"),
+    ] {
+        let mut b = utia_bytes();
+        b[8 * n..8 * n + 8].copy_from_slice(&bad.to_le_bytes());
+        let (p, r) = parse_err(utia_parse(&b), "bad.bin");
+        assert_eq!(byte(&p), 8 * n as u64);
+        assert!(
+            r.contains("green value at θi 15°, φi 15°, θv 45°, φv 30°")
+                && r.contains(name)
+                && r.contains("finite"),
+            "{r}"
+        );
+    }
+}
+
+#[test]
+fn utia_file_length_is_checked_before_reading() {
+    let dir = tempfile::tempdir().unwrap();
+    // A sparse 2⁴⁰-byte file: refused from its length, nothing read.
+    let f = dir.path().join("huge.bin");
+    let file = std::fs::File::create(&f).unwrap();
+    if file.set_len(1 << 40).is_ok() {
+        let (p, r) = parse_err(UtiaTable::read(&f), "huge.bin");
+        assert_eq!(byte(&p), utia::FILE_LEN as u64);
+        assert!(r.contains("bytes after"), "{r}");
+    } else {
+        eprintln!("note: sparse files unsupported here; skipped the large-file case");
+    }
+    // A short .bin through load_samples: the UTIA reader's error.
+    let short = dir.path().join("short.bin");
+    std::fs::write(&short, [1u8; 24]).unwrap();
+    let (p, r) = parse_err(load_samples(&short, &LoadOptions::default()), "short.bin");
+    assert_eq!(byte(&p), 24);
+    assert!(r.contains("UTIA"), "{r}");
+}
+
+// ---------------------------------------------------------------- RGL
+
+/// A small valid `.bsdf` (one θi node, a 2×2 grid).
+fn rgl_bytes() -> Vec<u8> {
+    let m = brdfkit::Material::from_args("lambert", "rho_d=0.5").unwrap();
+    RglTable::from_brdf(m.as_brdf(), 1, 2)
+        .unwrap()
+        .to_tensor()
+        .to_bytes()
+}
+
+fn rgl_parse(bytes: &[u8]) -> Result<RglTable> {
+    RglTable::from_bytes(bytes, Path::new("bad.bsdf"))
+}
+
+/// Byte offset of the first field's dtype code and of its first shape entry.
+/// The first field (`theta_i`) is at 18: name length, name, rank, dtype,
+/// data offset, shape.
+fn rgl_first_field(b: &[u8]) -> (usize, usize) {
+    let name_len = usize::from(u16::from_le_bytes([b[18], b[19]]));
+    let dtype = 18 + 2 + name_len + 2;
+    (dtype, dtype + 1 + 8)
+}
+
+#[test]
+fn rgl_wrong_magic_and_version() {
+    let mut b = rgl_bytes();
+    b[3] = b'X';
+    let (p, r) = parse_err(rgl_parse(&b), "bad.bsdf");
+    assert_eq!(byte(&p), 0);
+    assert!(r.contains("tensor_file"), "{r}");
+    let mut b = rgl_bytes();
+    b[12] = 2;
+    let (p, r) = parse_err(rgl_parse(&b), "bad.bsdf");
+    assert_eq!(byte(&p), 12);
+    assert!(r.contains("version 2.0"), "{r}");
+    let mut b = rgl_bytes();
+    b[13] = 7;
+    let (p, r) = parse_err(rgl_parse(&b), "bad.bsdf");
+    assert_eq!(byte(&p), 12);
+    assert!(r.contains("version 1.7"), "{r}");
+}
+
+#[test]
+fn rgl_truncated_header_and_data() {
+    let b = rgl_bytes();
+    for n in [0, 5, 12, 13, 17, 19, 25, 40] {
+        let (p, r) = parse_err(rgl_parse(&b[..n]), "bad.bsdf");
+        // Before the magic ends: offset 0; a field count that cannot fit
+        // the rest: at the count (14); else truncated where the file ends.
+        let at = byte(&p);
+        match at {
+            0 => assert!(n < 12 && r.contains("tensor_file"), "{n}: {r}"),
+            14 => assert!(
+                r.contains("field count") && r.contains("does not fit"),
+                "{n}: {r}"
+            ),
+            _ => assert!(at == n as u64 && r.contains("truncated"), "{n}: {at} {r}"),
+        }
+    }
+    // Cut inside the last field's data: the error names that field.
+    let (p, r) = parse_err(rgl_parse(&b[..b.len() - 1]), "bad.bsdf");
+    assert!(r.contains("description") && byte(&p) > 18, "{r}");
+}
+
+#[test]
+fn rgl_unknown_dtype_names_field_and_offset() {
+    let b = rgl_bytes();
+    let (dtype, _) = rgl_first_field(&b);
+    for code in [0u8, 12, 255] {
+        let mut c = b.clone();
+        c[dtype] = code;
+        let (p, r) = parse_err(rgl_parse(&c), "bad.bsdf");
+        assert_eq!(byte(&p), dtype as u64);
+        assert!(
+            r.contains("theta_i") && r.contains(&format!("unknown dtype code {code}")),
+            "{r}"
+        );
+    }
+    // A known dtype the table cannot use (u16 for θi, with data that fits).
+    let mut c = b.clone();
+    c[dtype] = brdfkit::measured::rgl::Dtype::U16.code();
+    let (_, r) = parse_err(rgl_parse(&c), "bad.bsdf");
+    assert!(r.contains("theta_i"), "{r}");
+}
+
+#[test]
+fn rgl_header_claiming_2_pow_40_elements_fails_before_allocating() {
+    let b = rgl_bytes();
+    let (_, shape0) = rgl_first_field(&b);
+    let data_at = u64::from_le_bytes(b[shape0 - 8..shape0].try_into().unwrap());
+    let mut c = b.clone();
+    c[shape0..shape0 + 8].copy_from_slice(&(1u64 << 40).to_le_bytes());
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("huge.bsdf");
+    std::fs::write(&f, &c).unwrap();
+    for (r, name) in [
+        (rgl_parse(&c), "bad.bsdf"),
+        (RglTable::read(&f), "huge.bsdf"),
+    ] {
+        let (p, r) = parse_err(r, name);
+        assert_eq!(byte(&p), data_at);
+        assert!(r.contains("theta_i") && r.contains("1099511627776"), "{r}");
+    }
+    // A shape whose byte size overflows u64: at the shape's offset.
+    c[shape0..shape0 + 8].copy_from_slice(&u64::MAX.to_le_bytes());
+    let (p, r) = parse_err(rgl_parse(&c), "bad.bsdf");
+    assert_eq!(byte(&p), shape0 as u64);
+    assert!(r.contains("theta_i") && r.contains("overflows"), "{r}");
+    // A field count of 2³² − 1 on a small file.
+    let mut c = b.clone();
+    c[14..18].copy_from_slice(&u32::MAX.to_le_bytes());
+    let (p, r) = parse_err(rgl_parse(&c), "bad.bsdf");
+    assert_eq!(byte(&p), 14);
+    assert!(r.contains("field count 4294967295"), "{r}");
+}
+
+#[test]
+fn rgl_nan_and_inf_name_field_and_offset() {
+    let b = rgl_bytes();
+    let (_, shape0) = rgl_first_field(&b);
+    let data_at = u64::from_le_bytes(b[shape0 - 8..shape0].try_into().unwrap()) as usize;
+    for bad in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY] {
+        let mut c = b.clone();
+        c[data_at..data_at + 4].copy_from_slice(&bad.to_le_bytes());
+        let (p, r) = parse_err(rgl_parse(&c), "bad.bsdf");
+        assert_eq!(byte(&p), data_at as u64);
+        assert!(r.contains("`theta_i` value 0"), "{r}");
     }
 }
 
@@ -683,6 +924,21 @@ proptest! {
     #[test]
     fn merl_arbitrary_bytes_never_panic(b in merl_like()) {
         let _ = MerlTable::from_bytes(&b, Path::new("p.binary"));
+    }
+
+    #[test]
+    fn utia_arbitrary_bytes_never_panic(
+        b in proptest::collection::vec(any::<u8>(), 0..64),
+        at in 0..utia::FILE_LEN,
+    ) {
+        let _ = UtiaTable::from_bytes(&b, Path::new("p.bin"));
+        // The bytes written over a full-length file, anywhere.
+        let mut full = vec![0u8; utia::FILE_LEN];
+        let n = b.len().min(utia::FILE_LEN - at);
+        full[at..at + n].copy_from_slice(&b[..n]);
+        if let Ok(t) = UtiaTable::from_bytes(&full, Path::new("p.bin")) {
+            prop_assert_eq!(t.to_bytes(), full);
+        }
     }
 
     #[test]
