@@ -492,6 +492,7 @@ fn global_optimum_on_noisy_merl_grid_tables() {
                 },
                 seed: 11,
                 channels: None,
+                merl_cell: Default::default(),
             },
         )
         .expect("synthesis");

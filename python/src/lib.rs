@@ -880,6 +880,7 @@ fn synth(
         },
         seed,
         channels: None,
+        merl_cell: Default::default(),
     };
     let m = &material.inner;
     let s = py.allow_threads(|| synthesize(m, &config)).map_err(to_py)?;

@@ -14,7 +14,8 @@ Examples:
       --scheme gonio --noise 0.02 --seed 7 -o ct.csv
 
 Schemes: uniform (pairs uniform in solid angle), gonio (θi in 10° steps, a θv × φv
-grid), merl (the half/difference grid). --noise is the σ of multiplicative
+grid), merl (a half/difference grid, each cell's pair at its lower edge as MERL
+cells are read, or at its centre with --merl-cell centre). --noise is the σ of multiplicative
 Gaussian noise (0.02 = 2 %). The same seed gives the same file on every run.
 `-o -` writes the CSV to standard output. An existing output file is kept
 unless --force; an output that is not a regular file (a FIFO, a device, a
@@ -37,6 +38,10 @@ pub struct Args {
     /// Placement: uniform, gonio or merl.
     #[arg(long, default_value = "uniform")]
     scheme: String,
+    /// Where the merl scheme places a cell's pair: lower (its lower edge,
+    /// the default, as MERL tables are read) or centre.
+    #[arg(long, value_name = "lower|centre", default_value = "lower", value_parser = super::parse_merl_cell)]
+    merl_cell: brdfkit::measured::merl::MerlCell,
     /// σ of multiplicative Gaussian noise.
     #[arg(long, default_value_t = 0.0)]
     noise: f64,
@@ -100,6 +105,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         },
         seed: args.seed,
         channels: None,
+        merl_cell: args.merl_cell,
     };
     let to_stdout = args.output.as_os_str() == "-";
     if !to_stdout {

@@ -328,12 +328,15 @@ impl UtiaTable {
             for (k, wk) in pi {
                 for (j, wj) in tv {
                     for (l, wl) in pv {
-                        acc += wi * wk * wj * wl * self.stored[utia_index(c, i, k, j, l)].max(0.0);
+                        let v = self.stored[utia_index(c, i, k, j, l)].max(0.0) * SCALE;
+                        acc += wi * wk * wj * wl * v;
                     }
                 }
             }
         }
-        (acc * SCALE).max(0.0)
+        // Scaled before the sum: with |weights| summing to ≤ 9 (the θ
+        // extension), any finite stored value keeps the sum finite.
+        acc.max(0.0)
     }
 
     /// The table at its own nodes as an RGB sample set: every node (θi, φi,
