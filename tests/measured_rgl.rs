@@ -232,7 +232,7 @@ fn missing_fields_and_anisotropic_tables() {
 #[test]
 fn random_and_mutated_bytes_never_panic() {
     // ≥ 10⁵ inputs: random bytes, and the valid file with 1–4 bytes changed,
-    // truncated or extended (cargo-fuzz is not installed here; see fuzz/).
+    // truncated or extended (the cargo-fuzz target is fuzz/fuzz_targets/rgl.rs).
     let b = bytes();
     let mut state = 0x9e37_79b9_7f4a_7c15u64;
     let mut next = || {
