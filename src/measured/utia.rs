@@ -36,8 +36,8 @@
 //! 1/140 factor, the interpolation and θ clamp above) and Sztrajman's
 //! `UTIA-brdf` Python reader (the same index formula and interpolation; it
 //! applies no 1/140). `dj_brdf` also maps the interpolated value through the
-//! sRGB decoding curve and multiplies by 100; brdfkit does not (the values
-//! are taken as linear, as the brief for this format states). No real UTIA file was
+//! sRGB decoding curve and multiplies by 100; brdfkit does not: the values
+//! are taken as linear BRDF values, stored · 1/140. No real UTIA file was
 //! available here: the tests use tables written by [`UtiaTable::tabulate`].
 
 use crate::brdf::Brdf;
