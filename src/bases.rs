@@ -475,6 +475,13 @@ pub trait FitModel: Brdf + Clone + Sized + 'static {
     const PARAMS: &'static [ParamSpec];
     /// Whether the model has a specular lobe (false: ρd alone).
     const HAS_LOBE: bool = true;
+    /// Whether the model has the separate diffuse term ρd/π. When false the
+    /// model is R = ρ·(A + t·B): its single per-channel coefficient ρ is the
+    /// table's first [`Role::Coefficient`] row, the fitter fits it as the
+    /// lobe's coefficient with the diffuse coefficient held at 0, reports it
+    /// under that row's name, and [`FitModel::assemble`] and [`eval_pair`]
+    /// receive it as `rho_d` (their `rho_s` is then unused).
+    const DIFFUSE: bool = true;
 
     /// The options and constants from fixed values; errors name the
     /// parameter (a constant the options do not use, one they need but lack).
@@ -548,7 +555,9 @@ pub trait FitModel: Brdf + Clone + Sized + 'static {
     }
 
     /// The material with these values (`rho_s`, `shape`, `mix` are ignored
-    /// by a model without a lobe). Checks every range.
+    /// by a model without a lobe; `rho_s` by a model without the diffuse
+    /// term, whose coefficient is `rho_d`: see [`FitModel::DIFFUSE`]).
+    /// Checks every range.
     fn assemble(
         opts: &Self::Options,
         rho_d: Spectrum,
@@ -568,8 +577,8 @@ pub trait FitModel: Brdf + Clone + Sized + 'static {
                 .cloned()
                 .ok_or_else(|| Error::param(name, "missing"))
         };
-        let rho_d = need("rho_d")?;
-        let rho_s = if Self::HAS_LOBE {
+        let rho_d = need(first_coefficient(Self::PARAMS))?;
+        let rho_s = if Self::HAS_LOBE && Self::DIFFUSE {
             need("rho_s")?
         } else {
             Spectrum::Constant(0.0)
@@ -611,6 +620,17 @@ pub fn shape_specs(table: &'static [ParamSpec]) -> Vec<&'static ParamSpec> {
     table.iter().filter(|p| p.role == Role::Shape).collect()
 }
 
+/// The name of a table's first coefficient row: `rho_d` in every table
+/// that has one (the name a model without the diffuse term reports its
+/// single coefficient under; see [`FitModel::DIFFUSE`]).
+#[must_use]
+pub fn first_coefficient(table: &'static [ParamSpec]) -> &'static str {
+    table
+        .iter()
+        .find(|p| p.role == Role::Coefficient)
+        .map_or("rho_d", |p| p.name)
+}
+
 /// The mix row of a table, if any.
 #[must_use]
 pub fn mix_spec(table: &'static [ParamSpec]) -> Option<&'static ParamSpec> {
@@ -618,7 +638,9 @@ pub fn mix_spec(table: &'static [ParamSpec]) -> Option<&'static ParamSpec> {
 }
 
 /// R of a model at one pair through its own bases: ρd/π + ρs·(A + t·B), 0
-/// unless both directions are above the horizon. Models call this from
+/// unless both directions are above the horizon — for a model without the
+/// diffuse term ([`FitModel::DIFFUSE`] false) ρd·(A + t·B), its single
+/// coefficient passed as `rho_d` (`rho_s` unused). Models call this from
 /// their `eval_dir`.
 #[inline]
 #[must_use]
@@ -633,6 +655,13 @@ pub fn eval_pair<M: FitModel>(
 ) -> f64 {
     if wi.z <= 0.0 || wv.z <= 0.0 {
         return 0.0;
+    }
+    if !M::DIFFUSE {
+        if rho_d == 0.0 {
+            return 0.0;
+        }
+        let [a, b] = M::lobe(opts, &M::geom(opts, wi, wv), prepared);
+        return rho_d * (a + mix * b);
     }
     let diffuse = rho_d * crate::geometry::INV_PI;
     if rho_s == 0.0 || !M::HAS_LOBE {
