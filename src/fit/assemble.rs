@@ -5,7 +5,7 @@
 use super::objective::Axis;
 use super::polish::{Free, Index};
 use super::problem::Solution;
-use crate::bases::{mix_spec, FitModel, ModelValue, ParamValue};
+use crate::bases::{first_coefficient, mix_spec, FitModel, ModelValue, ParamValue};
 use crate::models::{Material, Sum};
 use crate::spectrum::Channels;
 use crate::{Result, Spectrum};
@@ -44,6 +44,16 @@ fn lobe_name(name: &str, l: usize) -> String {
     }
 }
 
+/// The report name of the lobes' coefficient: `rho_s`, or the table's
+/// first coefficient for a model without the diffuse term.
+fn lobe_coefficient<M: FitModel>() -> &'static str {
+    if M::DIFFUSE {
+        "rho_s"
+    } else {
+        first_coefficient(M::PARAMS)
+    }
+}
+
 /// A report value of a material's parameter: a constant is a number, a
 /// per-channel coefficient its values in channel order.
 fn report_value(v: &ModelValue, ch: &Channels) -> ParamValue {
@@ -78,7 +88,8 @@ pub(crate) fn assemble<M: FitModel + Into<Material>>(f: &Fitted<'_, M>) -> Resul
             let lo = a.spec.from_coord(a.range.0);
             shape[l][a.j] = lo;
             notes.push(format!(
-                "{name} undetermined: the fitted specular coefficient is 0 (no lobe in the data); reported at the lower end of its search range, {lo}"
+                "{name} undetermined: the fitted {} is 0 (no lobe in the data); reported at the lower end of its search range, {lo}",
+                lobe_name(lobe_coefficient::<M>(), l)
             ));
             undetermined.push(name);
         }
@@ -86,8 +97,9 @@ pub(crate) fn assemble<M: FitModel + Into<Material>>(f: &Fitted<'_, M>) -> Resul
             if let Some(spec) = mix_spec(M::PARAMS) {
                 undetermined.push(spec.name.to_string());
                 notes.push(format!(
-                    "{} undetermined: the fitted specular coefficient is 0",
-                    spec.name
+                    "{} undetermined: the fitted {} is 0",
+                    spec.name,
+                    lobe_coefficient::<M>()
                 ));
             }
         }
@@ -99,22 +111,25 @@ pub(crate) fn assemble<M: FitModel + Into<Material>>(f: &Fitted<'_, M>) -> Resul
             None => Spectrum::Constant(x.mix.first().copied().unwrap_or(0.0)),
         }
     });
-    let rho_d = ch.coefficient(&x.rho_d);
-    let part = |l: usize, rho_d: Spectrum| {
-        let rho_s = x
+    // part l: the diffuse coefficient on the first part only; a model
+    // without the diffuse term takes its lobe's coefficient as `rho_d`
+    let part = |l: usize| {
+        let lobe = x
             .rho_s
             .get(l)
             .map_or(Spectrum::Constant(0.0), |r| ch.coefficient(r));
+        let (rho_d, rho_s) = match (M::DIFFUSE, l) {
+            (false, _) => (lobe, Spectrum::Constant(0.0)),
+            (true, 0) => (ch.coefficient(&x.rho_d), lobe),
+            (true, _) => (ch.coefficient(&vec![0.0; nc]), lobe),
+        };
         let s = shape.get(l).cloned().unwrap_or_default();
         M::assemble(f.opts, rho_d, rho_s, &s, mix.clone()).map(Into::into)
     };
     let material = if lobes <= 1 {
-        part(0, rho_d)?
+        part(0)?
     } else {
-        let mut parts = vec![part(0, rho_d)?];
-        for l in 1..lobes {
-            parts.push(part(l, ch.coefficient(&vec![0.0; nc]))?);
-        }
+        let parts = (0..lobes).map(part).collect::<Result<Vec<Material>>>()?;
         Material::Sum(Sum::new(parts)?)
     };
     let params = material
@@ -140,7 +155,7 @@ fn layout_names<M: FitModel>(f: &Fitted<'_, M>) -> Vec<String> {
     let lobes = f.x.rho_s.len();
     let mut v: Vec<String> = (0..nc).map(|_| "rho_d".to_string()).collect();
     for l in 0..lobes {
-        v.extend((0..nc).map(|_| lobe_name("rho_s", l)));
+        v.extend((0..nc).map(|_| lobe_name(lobe_coefficient::<M>(), l)));
     }
     for a in &f.free.space.axes {
         v.push(lobe_name(a.spec.name, a.lobe));
@@ -269,7 +284,7 @@ fn std_errors<M: FitModel>(f: &Fitted<'_, M>, shape: &[Vec<f64>]) -> BTreeMap<St
     };
     channel("rho_d".into(), &|c| idx.rho_d(c));
     for l in 0..lobes {
-        channel(lobe_name("rho_s", l), &|c| idx.rho_s(l, c));
+        channel(lobe_name(lobe_coefficient::<M>(), l), &|c| idx.rho_s(l, c));
     }
     for (a, axis) in f.free.space.axes.iter().enumerate() {
         let Axis { lobe, j, spec, .. } = *axis;

@@ -12,7 +12,7 @@ use super::problem::{Problem, MAX_LOBES};
 use super::report::{FitErrors, FitReport};
 use super::search::{search, SearchSettings};
 use super::trace::Trace;
-use crate::bases::{mix_spec, shape_specs, FitModel, Fixed};
+use crate::bases::{first_coefficient, mix_spec, shape_specs, FitModel, Fixed};
 use crate::models::{Material, ModelKind, ModelVisitor};
 use crate::spectrum::Channels;
 use crate::{Error, Result, SampleSet};
@@ -529,9 +529,22 @@ fn objective<'a, M: FitModel>(
             .collect::<Option<Vec<f64>>>(),
         _ => None,
     };
+    // a model without the diffuse term: its coefficient (the table's first)
+    // is the lobe's, the diffuse one is held at 0
+    let (rho_d, rho_s) = if M::DIFFUSE {
+        (
+            fixed_channels(&config.fixed, "rho_d", ch),
+            fixed_channels(&config.fixed, "rho_s", ch),
+        )
+    } else {
+        (
+            vec![Some(0.0); ch.len()],
+            fixed_channels(&config.fixed, first_coefficient(M::PARAMS), ch),
+        )
+    };
     Ok(Objective {
-        rho_d: fixed_channels(&config.fixed, "rho_d", ch),
-        rho_s: fixed_channels(&config.fixed, "rho_s", ch),
+        rho_d,
+        rho_s,
         mix_fixed,
         problem,
         scan,
