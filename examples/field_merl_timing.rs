@@ -41,6 +41,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             ModelKind::LowAbc,
             "rho_d=0.1:0.2:0.3,rho_s=0.6,b=3000,c=1.2,f0=0.1",
         ),
+        (ModelKind::OrenNayar, "rho_d=0.2:0.4:0.6,sigma=0.5"),
     ];
     let dir = std::env::temp_dir().join(format!("brdfkit-field-{}", std::process::id()));
     std::fs::create_dir_all(&dir)?;

@@ -8,7 +8,7 @@ use crate::bases::{FitModel, Fixed};
 use crate::fit::solve::fit_steps;
 use crate::fit::synth::{synthesize, Scheme, SynthConfig};
 use crate::fit::{FitConfig, Metric, ParamValue};
-use crate::models::{CookTorrance, Lambert, Material, ModelKind, Phong, Sum};
+use crate::models::{CookTorrance, Lambert, Material, ModelKind, OrenNayar, Phong, Sum};
 use crate::spectrum::Channels;
 use crate::{Brdf, SampleSet};
 
@@ -134,6 +134,16 @@ fn cook_torrance_predicts_as_it_evaluates_for_every_option() {
         "f0=0.9:0.6:0.3",
         Metric::L2,
     );
+}
+
+#[test]
+fn oren_nayar_predicts_as_it_evaluates() {
+    // a model without the separate diffuse term: ρd is the lobe's
+    // coefficient
+    check::<OrenNayar>("rho_d=0.2:0.5:0.8,sigma=0.6", "", Metric::L2);
+    check::<OrenNayar>("rho_d=0.4,sigma=1.2", "", Metric::Cosine);
+    check::<OrenNayar>("rho_d=0.4,sigma=0.3", "", Metric::Relative);
+    check::<OrenNayar>("rho_d=0.6,sigma=0.9", "rho_d=0.6", Metric::L2);
 }
 
 #[test]

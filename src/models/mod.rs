@@ -11,6 +11,7 @@ pub mod gltf;
 pub mod lafortune;
 pub mod lambert;
 pub mod low_abc;
+pub mod oren_nayar;
 pub mod params;
 pub mod phong;
 pub mod sum;
@@ -23,6 +24,7 @@ pub use gltf::Gltf;
 pub use lafortune::Lafortune;
 pub use lambert::Lambert;
 pub use low_abc::LowAbc;
+pub use oren_nayar::OrenNayar;
 pub use params::{Params, Value};
 pub use phong::{Lobe, Norm, Phong};
 pub use sum::Sum;
@@ -31,7 +33,7 @@ pub use ward::{Ward, WardDuer};
 pub use crate::fresnel::FresnelKind;
 pub use crate::microfacet::{Distribution, Masking};
 
-use crate::bases::{FitModel, Fixed, ModelValue, ParamSpec};
+use crate::bases::{FitModel, Fixed, ModelValue, ParamSpec, Role};
 use crate::brdf::{Brdf, DirectionPairsRef};
 use crate::{Error, Result};
 use glam::DVec3;
@@ -61,6 +63,8 @@ pub enum ModelKind {
     LowAbc,
     /// [`Gltf`]: the glTF 2.0 metallic-roughness BRDF.
     Gltf,
+    /// [`OrenNayar`]: the qualitative Oren–Nayar rough diffuse BRDF.
+    OrenNayar,
 }
 
 /// Something done with a model type: the one place that maps a
@@ -74,7 +78,7 @@ pub trait ModelVisitor {
 
 impl ModelKind {
     /// Every family, in the order reports list them.
-    pub const ALL: [ModelKind; 10] = [
+    pub const ALL: [ModelKind; 11] = [
         ModelKind::Lambert,
         ModelKind::Phong,
         ModelKind::CookTorrance,
@@ -85,6 +89,7 @@ impl ModelKind {
         ModelKind::Lafortune,
         ModelKind::LowAbc,
         ModelKind::Gltf,
+        ModelKind::OrenNayar,
     ];
 
     /// Runs `v` with this family's model type.
@@ -100,12 +105,13 @@ impl ModelKind {
             ModelKind::Lafortune => v.visit::<Lafortune>(),
             ModelKind::LowAbc => v.visit::<LowAbc>(),
             ModelKind::Gltf => v.visit::<Gltf>(),
+            ModelKind::OrenNayar => v.visit::<OrenNayar>(),
         }
     }
 
     /// The command-line name: `lambert`, `phong`, `cook-torrance`,
     /// `blinn-phong`, `ward`, `ward-duer`, `ashikhmin-shirley`, `lafortune`,
-    /// `low-abc`.
+    /// `low-abc`, `gltf`, `oren-nayar`.
     #[must_use]
     pub fn name(self) -> &'static str {
         self.params_and_name().1
@@ -152,6 +158,39 @@ impl ModelKind {
     pub fn all_params() -> Vec<&'static [ParamSpec]> {
         ModelKind::ALL.iter().map(|k| k.params()).collect()
     }
+
+    /// Every family's command-line name, comma-separated, in
+    /// [`ModelKind::ALL`] order: the list the help texts print.
+    ///
+    /// ```
+    /// # use brdfkit::models::ModelKind;
+    /// assert!(ModelKind::names_text().starts_with("lambert, phong, cook-torrance"));
+    /// ```
+    #[must_use]
+    pub fn names_text() -> String {
+        ModelKind::ALL.map(ModelKind::name).join(", ")
+    }
+
+    /// One line per family, `  name: p [range], …, option=a|b`, read from
+    /// the parameter tables: the parameter list the help texts print.
+    #[must_use]
+    pub fn parameters_text() -> String {
+        ModelKind::ALL
+            .iter()
+            .map(|k| {
+                let ps: Vec<String> = k
+                    .params()
+                    .iter()
+                    .map(|p| match p.role {
+                        Role::Choice(c) => format!("{}={}", p.name, c.join("|")),
+                        _ => format!("{} {}", p.name, p.range_text()),
+                    })
+                    .collect();
+                format!("  {}: {}", k.name(), ps.join(", "))
+            })
+            .collect::<Vec<_>>()
+            .join("\n")
+    }
 }
 
 impl std::fmt::Display for ModelKind {
@@ -187,6 +226,8 @@ pub enum Material {
     Sum(Sum),
     /// A glTF 2.0 metallic-roughness BRDF.
     Gltf(Gltf),
+    /// An Oren–Nayar (qualitative) rough diffuse BRDF.
+    OrenNayar(OrenNayar),
 }
 
 impl From<Lambert> for Material {
@@ -239,6 +280,11 @@ impl From<Gltf> for Material {
         Material::Gltf(m)
     }
 }
+impl From<OrenNayar> for Material {
+    fn from(m: OrenNayar) -> Self {
+        Material::OrenNayar(m)
+    }
+}
 
 impl Material {
     /// The family (of the first part, for a sum).
@@ -255,6 +301,7 @@ impl Material {
             Material::Lafortune(_) => ModelKind::Lafortune,
             Material::LowAbc(_) => ModelKind::LowAbc,
             Material::Gltf(_) => ModelKind::Gltf,
+            Material::OrenNayar(_) => ModelKind::OrenNayar,
             Material::Sum(s) => s.parts().first().map_or(ModelKind::Lambert, Material::kind),
         }
     }
@@ -312,6 +359,7 @@ impl Material {
             Material::Lafortune(m) => m,
             Material::LowAbc(m) => m,
             Material::Gltf(m) => m,
+            Material::OrenNayar(m) => m,
             Material::Sum(m) => m,
         }
     }
@@ -332,6 +380,7 @@ impl Material {
             Material::Lafortune(m) => named(m.param_values()),
             Material::LowAbc(m) => named(m.param_values()),
             Material::Gltf(m) => named(m.param_values()),
+            Material::OrenNayar(m) => named(m.param_values()),
             Material::Sum(s) => s.param_values(),
         }
     }
