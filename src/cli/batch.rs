@@ -34,9 +34,10 @@ pub struct Args {
     /// Inputs: files, directories, or @manifest.
     #[arg(required = true, value_name = "INPUT")]
     inputs: Vec<String>,
-    /// Models, comma-separated: lambert, phong, cook-torrance.
+    /// Models, comma-separated (the list: `--help`).
     #[arg(
         long,
+        help = super::models_help(),
         value_delimiter = ',',
         default_value = "lambert,phong,cook-torrance"
     )]

@@ -50,10 +50,10 @@ Metrics: l2, cosine, log, relative. Solvers: brent, nelder-mead, lbfgs."))]
 pub struct Args {
     /// The table to fit (default: the bundled fixture).
     file: Option<PathBuf>,
-    /// Models to fit, comma-separated: lambert, phong, cook-torrance,
-    /// blinn-phong, ward, ward-duer, ashikhmin-shirley, lafortune, low-abc.
+    /// Models to fit, comma-separated (the list: `--help`).
     #[arg(
         long,
+        help = super::models_help(),
         value_delimiter = ',',
         default_value = "lambert,phong,cook-torrance"
     )]

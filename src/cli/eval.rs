@@ -11,9 +11,13 @@ use brdfkit::{Brdf, Material};
 use std::io::Write;
 use std::path::PathBuf;
 
-/// Arguments of `brdfkit eval`.
-#[derive(Debug, clap::Args)]
-#[command(after_help = "\
+/// The help text after the options: examples, then every family's
+/// parameters from the tables.
+fn after_help() -> String {
+    format!("{AFTER_HELP}\n\n{}", super::parameters_help())
+}
+
+const AFTER_HELP: &str = "\
 Examples:
   brdfkit eval --model phong --params rho_d=0.3,rho_s=0.5,f=50 queries.csv
   brdfkit eval --model cook-torrance \\
@@ -41,19 +45,14 @@ replaced: they are dropped from the copy (a note on stderr says so) and the new
 results appended, so the output never has two columns of one name.
 QUERIES may be `-` for standard input. Comment lines (#) and blank lines are
 skipped. A bad --model or --params value is a usage error (exit 2); a bad
-QUERIES file exits 1.
+QUERIES file exits 1.";
 
-Parameters: rho_d, rho_s, f, m, f0, eta, k (an RGB value is r:g:b) and the
-options lobe=mirror|halfway, norm=energy|none, d=beckmann|ggx,
-g=vcavity|smith|smith-correlated, fresnel=schlick|dielectric|conductor.
-blinn-phong: rho_d, rho_s, n; ward, ward-duer: rho_d, rho_s, alpha;
-ashikhmin-shirley: rho_d, rho_s, n, f0, diffuse=lambert|coupled;
-lafortune: rho_d, rho_s, n and psi (or cxy and cz); low-abc: rho_d, rho_s,
-b, c, f0.")]
+/// Arguments of `brdfkit eval`.
+#[derive(Debug, clap::Args)]
+#[command(after_help = after_help())]
 pub struct Args {
-    /// Model: lambert, phong, cook-torrance, blinn-phong, ward, ward-duer,
-    /// ashikhmin-shirley, lafortune or low-abc.
-    #[arg(long, required_unless_present_any = ["data", "material"], conflicts_with_all = ["data", "material"])]
+    /// Model (the list: `--help`).
+    #[arg(long, help = super::model_help(), required_unless_present_any = ["data", "material"], conflicts_with_all = ["data", "material"])]
     model: Option<String>,
     /// A material JSON file (or a `fit --json` report) to evaluate.
     #[arg(long, value_name = "MAT.json", conflicts_with_all = ["data", "params"])]

@@ -32,9 +32,8 @@ listed as undetermined and have none.")]
 pub struct Args {
     /// The table to fit (`-`: standard input).
     file: PathBuf,
-    /// Model: lambert, phong, cook-torrance, blinn-phong, ward, ward-duer,
-    /// ashikhmin-shirley, lafortune or low-abc.
-    #[arg(long)]
+    /// Model (the list: `--help`).
+    #[arg(long, help = super::model_help())]
     model: String,
     /// Error metric: l2, cosine, log or relative.
     #[arg(long, default_value = "l2")]

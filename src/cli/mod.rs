@@ -70,6 +70,29 @@ pub fn check_memory(what: &str, bytes: u128) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// The help of a `--model` option: every family's name, from the table of
+/// families.
+fn model_help() -> String {
+    format!("Model: {}", brdfkit::models::ModelKind::names_text())
+}
+
+/// The help of a `--models` option.
+fn models_help() -> String {
+    format!(
+        "Models to fit, comma-separated: {}",
+        brdfkit::models::ModelKind::names_text()
+    )
+}
+
+/// The closing paragraph of a help text that takes `k=v` parameters: each
+/// family's parameters with their ranges, from the parameter tables.
+fn parameters_help() -> String {
+    format!(
+        "Parameters per model (ranges from the models' tables; an RGB value is r:g:b):\n{}",
+        brdfkit::models::ModelKind::parameters_text()
+    )
+}
+
 /// The value of `--merl-cell` (`lower` or `centre`), for clap.
 fn parse_merl_cell(s: &str) -> Result<brdfkit::measured::merl::MerlCell, String> {
     brdfkit::measured::merl::MerlCell::parse(s).map_err(|e| e.to_string())

@@ -24,9 +24,8 @@ A request that cannot fit in memory is refused before any work.
 Bad values (--samples 0, --noise -0.1, --outliers 2, --scheme grid, bad
 --params) are usage errors: exit 2.")]
 pub struct Args {
-    /// Model: lambert, phong, cook-torrance, blinn-phong, ward, ward-duer,
-    /// ashikhmin-shirley, lafortune or low-abc.
-    #[arg(long)]
+    /// Model (the list: `--help`).
+    #[arg(long, help = super::model_help())]
     model: String,
     /// Parameters and options, `k=v,k=v`.
     #[arg(long, default_value = "")]
