@@ -195,6 +195,39 @@ fn gltf_and_lambert_export_exactly_to_gltf() {
 }
 
 #[test]
+fn oren_nayar_maps_to_standard_surface_and_is_fitted_elsewhere() {
+    let on = mat("oren-nayar", "rho_d=0.6:0.4:0.2,sigma=0.35");
+    let x = export(&on, Target::Materialx).unwrap();
+    // never claimed exact (no MaterialX render confirms it), but the
+    // equivalent is the material itself
+    assert!(!x.exact);
+    assert_eq!(max_rel(&on, &x.equivalent), 0.0);
+    for input in [
+        "<input name=\"diffuse_roughness\" type=\"float\" value=\"0.35\" />",
+        "<input name=\"base_color\" type=\"color3\" value=\"0.6, 0.4, 0.2\" />",
+        "<input name=\"specular\" type=\"float\" value=\"0.0\" />",
+        "<input name=\"metalness\" type=\"float\" value=\"0.0\" />",
+    ] {
+        assert!(x.text.contains(input), "{input}\n{}", x.text);
+    }
+    assert!(x
+        .notes
+        .iter()
+        .any(|n| n.contains("oren_nayar_diffuse_bsdf")));
+    // the other targets have no Oren–Nayar: the target's model fitted to it
+    for t in [Target::Mitsuba, Target::Pbrt, Target::Gltf, Target::Openpbr] {
+        let e = export(&on, t).unwrap();
+        assert!(!e.exact, "{t:?}");
+        assert!(
+            e.notes.iter().any(|n| n.contains("oren-nayar")),
+            "{t:?}: {:?}",
+            e.notes
+        );
+        assert_ne!(e.equivalent.kind().name(), "oren-nayar");
+    }
+}
+
+#[test]
 fn error_report_on_data() {
     let truth = mat(
         "cook-torrance",

@@ -26,7 +26,10 @@
 //!   `material="none"`. V-cavity and height-correlated masking become
 //!   separable Smith. Both approximate, with the error reported.
 //! - Models without a mapping (Phong, sums, glTF) are exported as the fit of
-//!   a Mitsuba-form Cook–Torrance model to a synthetic table of them.
+//!   a Mitsuba-form Cook–Torrance model to a synthetic table of them. So is
+//!   `oren-nayar`: Mitsuba 3 has no Oren–Nayar plugin (Mitsuba 0.6's
+//!   `roughdiffuse` was not carried over), so it arrives as the fitted
+//!   diffuse + microfacet approximation, its error reported.
 
 use super::{num, num3, via_fit, Export, FresnelRgb, Microfacet, Target};
 use crate::microfacet::{Distribution, Masking};

@@ -25,7 +25,10 @@
 //!   stochastic random walk) is not written: it has no closed form brdfkit
 //!   could measure the export's error with. Models without a mapping
 //!   (Phong, sums, glTF) are exported as the fit of the pbrt-form
-//!   Cook–Torrance model to a synthetic table of them.
+//!   Cook–Torrance model to a synthetic table of them. So is `oren-nayar`:
+//!   pbrt-v3's `matte` took an Oren–Nayar `sigma` (in degrees), but
+//!   pbrt-v4's `diffuse` has no roughness, so the fitted approximation is
+//!   written, its error reported.
 
 use super::{num3, via_fit, Export, FresnelRgb, Microfacet, Target};
 use crate::microfacet::{Distribution, Masking};
