@@ -1,7 +1,7 @@
 //! The field's model set through the binary: `synth`, `fit --model … --json`
 //! (one noiseless fit per model, parameters back to 1e-6), `eval --model`
 //! (the library's values), the report as a material file, and
-//! `compare --models` over all six.
+//! `compare --models` over all seven.
 
 use brdfkit::{Brdf, Material};
 use std::path::Path;
@@ -28,7 +28,7 @@ fn ok(o: &Output, what: &str) -> String {
 /// (model, truth, parameters to recover)
 type Case = (&'static str, &'static str, &'static [(&'static str, f64)]);
 
-const CASES: [Case; 6] = [
+const CASES: [Case; 7] = [
     (
         "blinn-phong",
         "rho_d=0.3,rho_s=0.4,n=60",
@@ -70,6 +70,11 @@ const CASES: [Case; 6] = [
             ("c", 1.1),
             ("f0", 0.2),
         ],
+    ),
+    (
+        "oren-nayar",
+        "rho_d=0.6,sigma=0.5",
+        &[("rho_d", 0.6), ("sigma", 0.5)],
     ),
 ];
 
@@ -187,7 +192,7 @@ fn synth_fit_eval_for_every_model() {
 }
 
 #[test]
-fn compare_ranks_all_six() {
+fn compare_ranks_all_seven() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     ok(
@@ -207,7 +212,7 @@ fn compare_ranks_all_six() {
         ),
         "synth",
     );
-    let models = "blinn-phong,ward,ward-duer,ashikhmin-shirley,lafortune,low-abc";
+    let models = "blinn-phong,ward,ward-duer,ashikhmin-shirley,lafortune,low-abc,oren-nayar";
     let out = ok(
         &brdfkit(
             &[
@@ -230,7 +235,7 @@ fn compare_ranks_all_six() {
     );
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     let fits = v["fits"].as_array().unwrap();
-    assert_eq!(fits.len(), 6);
+    assert_eq!(fits.len(), 7);
     assert_eq!(fits[0]["model"], "ward-duer");
     assert!(fits[0]["error"]["metric_rmse"].as_f64().unwrap() < 1e-9);
 }

@@ -228,7 +228,8 @@ fn every_endpoint_answers() {
             "ashikhmin-shirley",
             "lafortune",
             "low-abc",
-            "gltf"
+            "gltf",
+            "oren-nayar"
         ]
     );
     let phong_f = models[1]["params"]
@@ -244,7 +245,7 @@ fn every_endpoint_answers() {
     // fixture is Cook–Torrance m = 0.18, F0 = 0.04 with 2 % noise.
     let fits = get(a, &format!("/api/fits?dataset={id}")).json();
     let fits = fits.as_array().unwrap();
-    assert_eq!(fits.len(), 10, "one fit per family");
+    assert_eq!(fits.len(), 11, "one fit per family");
     for f in fits {
         assert_eq!(f["material"]["model"], f["model"]);
         assert!(f["error"]["metric_rmse"].as_f64().unwrap().is_finite());

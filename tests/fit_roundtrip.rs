@@ -183,7 +183,10 @@ fn lambert_and_degenerate_tables() {
             "{model}: {:?}",
             r.params
         );
-        if model != ModelKind::Lambert {
+        if model == ModelKind::OrenNayar {
+            // no separate diffuse term: Lambert is its σ = 0
+            assert!(num(&r, "sigma") < 1e-4, "{model}: {:?}", r.params);
+        } else if model != ModelKind::Lambert {
             assert!(num(&r, "rho_s").abs() < 1e-8, "{model}: {:?}", r.params);
             assert!(!r.undetermined.is_empty(), "{model}");
         }

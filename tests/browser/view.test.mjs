@@ -122,7 +122,7 @@ test('brdfkit view in headless Chromium', { timeout: 180_000 }, async () => {
     // Every sphere loaded and is not blank; highlights where the geometry puts them.
     const ids = await page.$$eval('img.sphere', (xs) => xs.map((x) => x.id));
     const families = ['ashikhmin-shirley', 'blinn-phong', 'cook-torrance', 'gltf', 'lafortune',
-      'lambert', 'low-abc', 'phong', 'ward', 'ward-duer'];
+      'lambert', 'low-abc', 'oren-nayar', 'phong', 'ward', 'ward-duer'];
     assert.deepEqual(ids.sort(), ['sphere-current', ...families.map((f) => `sphere-fit-${f}`)]);
     // the highlight's position is checked where the fit's lobe peaks at the
     // half vector (or, for Lambert, faces the light); the field's other
