@@ -121,3 +121,9 @@ fn cook_torrance_errors_are_calibrated() {
         &["rho_d", "rho_s", "m", "f0"],
     );
 }
+
+#[test]
+fn oren_nayar_errors_are_calibrated() {
+    // no separate diffuse term: ρd is the lobe's coefficient
+    check("oren-nayar", "rho_d=0.5,sigma=0.5", &["rho_d", "sigma"]);
+}
