@@ -31,7 +31,12 @@
 //! 0); σ is also poorly determined where the data hardly see the B term —
 //! every sample with θi = 0 or θv = 0 (tan β = 0), or every pair with
 //! |φi − φv| ≥ π/2 — where A alone is confounded with ρd, which the
-//! fitter's identifiability check reports.
+//! fitter's identifiability check reports. A *noiseless* Lambertian table
+//! is a stiff case: the best σ is 0, on the bound, where ∂R/∂σ = 0 (the
+//! model is quadratic in σ there), so each Gauss–Newton step of the polish
+//! halves σ; the polish ends on its iteration limit at σ ≈ 10⁻⁸ with a
+//! perfect fit and reports `converged = false`. With any noise the fit
+//! converges (σ ≈ 0 within its standard error).
 //!
 //! Geometry without trigonometry: sin α·sin β = sin θi·sin θv and
 //! sin θi·sin θv·cos(φi − φv) = ωi,x·ωv,x + ωi,y·ωv,y, so
