@@ -134,7 +134,13 @@ fn a_sharp_phong_lobe_no_sample_sees_is_undetermined() {
         r.undetermined,
         r.params
     );
-    assert!(!r.std_errors.contains_key("f"));
+    assert!(
+        !r.std_errors.contains_key("f"),
+        "{:?} {:?} {:?}",
+        r.std_errors,
+        r.params,
+        r.undetermined
+    );
 }
 
 #[test]

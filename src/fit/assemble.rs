@@ -145,6 +145,10 @@ pub(crate) fn assemble<M: FitModel + Into<Material>>(f: &Fitted<'_, M>) -> Resul
             undetermined.push(name);
         }
     }
+    // an undetermined parameter has no standard error
+    for name in &undetermined {
+        std_errors.remove(name);
+    }
     Ok((material, params, std_errors, undetermined, notes))
 }
 

@@ -116,7 +116,11 @@ impl<const N: usize> Gram<N> {
                 }
             }
             let e = self.sse(&x);
-            if best.is_none_or(|(_, be)| e < be) {
+            // a case better only by rounding (a basis whose Gram entries are
+            // at the underflow level: a lobe no sample sees) does not replace
+            // an earlier one, so such a coefficient stays at its lower bound
+            let tie = 1e-14 * self.yy.abs();
+            if best.is_none_or(|(_, be)| e < be - tie) {
                 best = Some((x, e));
             }
         }
