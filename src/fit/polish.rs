@@ -450,8 +450,12 @@ enum Step {
     Done { passes: u64 },
 }
 
+/// Largest damping tried before the point is taken as a minimum: the
+/// damped step is then a gradient step 10⁻¹² of the Gauss–Newton one.
+const LAMBDA_MAX: f64 = 1e12;
+
 /// One Levenberg–Marquardt step on the `active` parameters, raising the
-/// damping until the error decreases (at most 8 tries).
+/// damping tenfold until the error decreases (up to [`LAMBDA_MAX`]).
 #[allow(clippy::too_many_arguments)]
 fn step<M: FitModel>(
     pr: &Problem<'_, M>,
@@ -463,28 +467,18 @@ fn step<M: FitModel>(
     acc: &mut Acc,
     lambda: &mut f64,
 ) -> Step {
-    let k = active.len();
     let mut extra = 0;
-    for _ in 0..8 {
-        let mut a = DMatrix::<f64>::zeros(k, k);
-        let mut b = DVector::<f64>::zeros(k);
-        for (pi, &i) in active.iter().enumerate() {
-            b[pi] = -acc.jtr[i];
-            for (qi, &j) in active.iter().enumerate() {
-                a[(pi, qi)] = acc.jtj[(i, j)];
-            }
-            a[(pi, pi)] *= 1.0 + *lambda;
-        }
-        let Some(delta) = a.cholesky().map(|c| c.solve(&b)) else {
+    while *lambda <= LAMBDA_MAX {
+        let Some((set, delta)) = bounded_delta(acc, ps, x, active, *lambda) else {
             *lambda *= 100.0;
             continue;
         };
         // the decrease the linear model predicts: −(2 gᵀδ + δᵀAδ); below
         // 1e-15 of the error the fixed point is reached to working precision
         let mut pred = 0.0;
-        for (pi, &i) in active.iter().enumerate() {
+        for (pi, &i) in set.iter().enumerate() {
             pred -= 2.0 * acc.jtr[i] * delta[pi];
-            for (qi, &j) in active.iter().enumerate() {
+            for (qi, &j) in set.iter().enumerate() {
                 pred -= delta[pi] * acc.jtj[(i, j)] * delta[qi];
             }
         }
@@ -492,7 +486,7 @@ fn step<M: FitModel>(
             return Step::Done { passes: extra };
         }
         let mut xn = x.clone();
-        for (pi, &i) in active.iter().enumerate() {
+        for (pi, &i) in set.iter().enumerate() {
             let (lo, hi) = ps.bounds(i);
             ps.set(&mut xn, i, (ps.get(x, i) + delta[pi]).clamp(lo, hi));
         }
@@ -502,7 +496,7 @@ fn step<M: FitModel>(
         // A step whose predicted gain is below 1e-9 of the error, none of
         // whose parameters hit a bound, is deep in the quadratic regime:
         // take it without a verifying pass.
-        let clamped = active
+        let clamped = set
             .iter()
             .enumerate()
             .any(|(pi, &i)| ps.get(&xn, i) != ps.get(x, i) + delta[pi]);
@@ -515,7 +509,7 @@ fn step<M: FitModel>(
         extra += 1;
         if an.sse.is_finite() && an.sse <= acc.sse {
             let rel = (acc.sse - an.sse) / acc.sse.max(f64::MIN_POSITIVE);
-            let moved = active
+            let moved = set
                 .iter()
                 .map(|&i| (ps.get(&xn, i) - ps.get(x, i)).abs() / (ps.get(x, i).abs() + 1e-3))
                 .fold(0.0, f64::max);
@@ -532,6 +526,49 @@ fn step<M: FitModel>(
     }
     // no decrease at any damping: the point is a minimum to working precision
     Step::Done { passes: extra }
+}
+
+/// The damped Gauss–Newton step (JᵀWJ + λ·diag) δ = −Jᵀr on the parameters
+/// `active`, less every parameter that sits on a bound and whose step points
+/// out of it (the step re-solved without it, until none does): a projected
+/// step that would push such a parameter outwards is no descent direction
+/// for the others. The parameters kept and their steps; `None` when the
+/// matrix is not positive definite.
+fn bounded_delta(
+    acc: &Acc,
+    ps: &Params<'_>,
+    x: &Solution,
+    active: &[usize],
+    lambda: f64,
+) -> Option<(Vec<usize>, DVector<f64>)> {
+    let mut set = active.to_vec();
+    loop {
+        let k = set.len();
+        let mut a = DMatrix::<f64>::zeros(k, k);
+        let mut b = DVector::<f64>::zeros(k);
+        for (pi, &i) in set.iter().enumerate() {
+            b[pi] = -acc.jtr[i];
+            for (qi, &j) in set.iter().enumerate() {
+                a[(pi, qi)] = acc.jtj[(i, j)];
+            }
+            a[(pi, pi)] *= 1.0 + lambda;
+        }
+        let delta = a.cholesky()?.solve(&b);
+        let keep: Vec<usize> = set
+            .iter()
+            .zip(delta.iter())
+            .filter(|(&i, &d)| {
+                let (lo, hi) = ps.bounds(i);
+                let v = ps.get(x, i);
+                !((v <= lo && d < 0.0) || (v >= hi && d > 0.0))
+            })
+            .map(|(&i, _)| i)
+            .collect();
+        if keep.len() == set.len() {
+            return Some((set, delta));
+        }
+        set = keep;
+    }
 }
 
 /// Standard errors from the sandwich covariance A⁻¹ B A⁻¹ with A = JᵀWJ and
