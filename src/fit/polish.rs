@@ -494,13 +494,20 @@ fn step<M: FitModel>(
             return Step::Done { passes: extra };
         }
         // A step whose predicted gain is below 1e-9 of the error, none of
-        // whose parameters hit a bound, is deep in the quadratic regime:
-        // take it without a verifying pass.
+        // whose parameters hit a bound and none moves by more than 10⁻⁶
+        // (relative), is deep in the quadratic regime: take it without a
+        // verifying pass. (A long step with a tiny predicted gain is not: a
+        // shape the data barely determine — ρs ≈ 0 — may jump far.)
         let clamped = set
             .iter()
             .enumerate()
             .any(|(pi, &i)| ps.get(&xn, i) != ps.get(x, i) + delta[pi]);
-        if pred < 1e-9 * acc.sse && !clamped {
+        let moved = |xn: &Solution| {
+            set.iter()
+                .map(|&i| (ps.get(xn, i) - ps.get(x, i)).abs() / (ps.get(x, i).abs() + 1e-3))
+                .fold(0.0, f64::max)
+        };
+        if pred < 1e-9 * acc.sse && !clamped && moved(&xn) <= 1e-6 {
             *x = xn;
             acc.sse -= pred;
             return Step::Done { passes: extra };
@@ -509,10 +516,7 @@ fn step<M: FitModel>(
         extra += 1;
         if an.sse.is_finite() && an.sse <= acc.sse {
             let rel = (acc.sse - an.sse) / acc.sse.max(f64::MIN_POSITIVE);
-            let moved = set
-                .iter()
-                .map(|&i| (ps.get(&xn, i) - ps.get(x, i)).abs() / (ps.get(x, i).abs() + 1e-3))
-                .fold(0.0, f64::max);
+            let moved = moved(&xn);
             *x = xn;
             *acc = an;
             *lambda = (*lambda / 10.0).max(1e-12);
