@@ -181,6 +181,11 @@ fn met(status: &TerminationStatus) -> bool {
 
 /// Brent's method on each coordinate in turn (one pass for a 1-D search),
 /// cycled until a cycle gains less than 10⁻¹² of the error (at most 6).
+/// Each line search brackets `reach` grid steps either side of the current
+/// point; a minimum found on the bracket's edge (not the range's end) moves
+/// the bracket on, with the step doubled each time (at most
+/// [`MAX_EXPANSIONS`] times), so that one cycle follows a coordinate as far
+/// as its minimum lies.
 fn coordinate_brent<M: FitModel>(
     obj: &Objective<'_, M>,
     space: &ShapeSpace,
@@ -190,6 +195,59 @@ fn coordinate_brent<M: FitModel>(
     settings: &SearchSettings,
     trace: &Trace,
 ) -> Result<(Vec<f64>, u64, bool)> {
+    let mut u = u0.to_vec();
+    let mut e = cost(obj, space, &u);
+    let (mut iters, mut converged) = (0u64, true);
+    let cycles = if u.len() == 1 { 1 } else { 6 };
+    for _ in 0..cycles {
+        let before = e;
+        for i in 0..u.len() {
+            let a = space.axes[i].range;
+            let mut step = reach * steps[i];
+            let (mut lo, mut hi) = ((u[i] - step).max(a.0), (u[i] + step).min(a.1));
+            for _ in 0..=MAX_EXPANSIONS {
+                if hi <= lo {
+                    break;
+                }
+                let (x, ex, n, met) = line_min(obj, space, &u, i, (lo, hi), settings, trace)?;
+                iters += n;
+                converged &= met;
+                if ex >= e {
+                    break;
+                }
+                (u[i], e) = (x, ex);
+                let edge = 1e-3 * (hi - lo);
+                step *= 2.0;
+                if x - lo < edge && lo > a.0 {
+                    (lo, hi) = ((x - step).max(a.0), x + 0.5 * (hi - lo).min(step));
+                } else if hi - x < edge && hi < a.1 {
+                    (lo, hi) = (x - 0.5 * (hi - lo).min(step), (x + step).min(a.1));
+                } else {
+                    break;
+                }
+            }
+        }
+        if before - e <= 1e-12 * before {
+            break;
+        }
+    }
+    Ok((u, iters, converged))
+}
+
+/// Times a line search's bracket moves on (see [`coordinate_brent`]).
+const MAX_EXPANSIONS: usize = 12;
+
+/// Brent's method on coordinate `i` of `u` within `bracket`: the best
+/// coordinate, its error, the iterations and whether it met its tolerance.
+fn line_min<M: FitModel>(
+    obj: &Objective<'_, M>,
+    space: &ShapeSpace,
+    u: &[f64],
+    i: usize,
+    bracket: (f64, f64),
+    settings: &SearchSettings,
+    trace: &Trace,
+) -> Result<(f64, f64, u64, bool)> {
     struct Line<'b, 'a, M: FitModel> {
         obj: &'b Objective<'a, M>,
         space: &'b ShapeSpace,
@@ -205,45 +263,26 @@ fn coordinate_brent<M: FitModel>(
             Ok(cost(self.obj, self.space, &u))
         }
     }
-    let mut u = u0.to_vec();
-    let mut e = cost(obj, space, &u);
-    let (mut iters, mut converged) = (0u64, true);
-    let cycles = if u.len() == 1 { 1 } else { 6 };
-    for _ in 0..cycles {
-        let before = e;
-        for i in 0..u.len() {
-            let a = space.axes[i].range;
-            let lo = (u[i] - reach * steps[i]).max(a.0);
-            let hi = (u[i] + reach * steps[i]).min(a.1);
-            if hi <= lo {
-                continue;
-            }
-            let line = Line {
-                obj,
-                space,
-                u: u.clone(),
-                i,
-            };
-            let res = Executor::new(line, BrentOpt::new(lo, hi).set_tolerance(1e-6, 1e-9))
-                .configure(|s| s.max_iters(settings.max_iters))
-                .add_observer(trace.clone(), ObserverMode::Always)
-                .run()
-                .map_err(|e| Error::Fit(e.to_string()))?;
-            let st = res.state;
-            iters += st.iter;
-            converged &= met(&st.termination_status);
-            if let Some(x) = st.best_param {
-                if st.best_cost < e {
-                    u[i] = x;
-                    e = st.best_cost;
-                }
-            }
-        }
-        if before - e <= 1e-12 * before {
-            break;
-        }
-    }
-    Ok((u, iters, converged))
+    let line = Line {
+        obj,
+        space,
+        u: u.to_vec(),
+        i,
+    };
+    let res = Executor::new(
+        line,
+        BrentOpt::new(bracket.0, bracket.1).set_tolerance(1e-6, 1e-9),
+    )
+    .configure(|s| s.max_iters(settings.max_iters))
+    .add_observer(trace.clone(), ObserverMode::Always)
+    .run()
+    .map_err(|e| Error::Fit(e.to_string()))?;
+    let st = res.state;
+    let met = met(&st.termination_status);
+    Ok(match st.best_param {
+        Some(x) => (x, st.best_cost, st.iter, met),
+        None => (u[i], f64::INFINITY, st.iter, met),
+    })
 }
 
 /// Nelder–Mead from a simplex of the grid's best point and one grid step
