@@ -120,7 +120,7 @@ impl Default for FitConfig {
             lobes: 1,
             scan_points: 25,
             max_iters: 200,
-            polish_iters: 12,
+            polish_iters: 100,
             search: Vec::new(),
         }
     }
