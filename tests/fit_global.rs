@@ -34,16 +34,10 @@ use std::path::Path;
 
 const METRICS: [Metric; 2] = [Metric::Cosine, Metric::Log];
 
-/// The families held to the global optimum here. The field's model set
-/// (Blinn–Phong, Ward, Ward–Dür, Ashikhmin–Shirley, Lafortune, Löw's ABC,
-/// glTF) still misses it on some tables — mostly by < 10⁻³ in flat valleys
-/// of an undetermined shape, but Lafortune by ×2 on acryl_blue under `log` —
-/// and joins this list once its searches do not.
-const CHECKED: [ModelKind; 3] = [
-    ModelKind::Lambert,
-    ModelKind::Phong,
-    ModelKind::CookTorrance,
-];
+/// The families held to the global optimum here: every one (ashikhmin-
+/// shirley with its default, fittable `diffuse=lambert`; cook-torrance and
+/// phong with the options the fitter chooses between by default).
+const CHECKED: [ModelKind; 10] = ModelKind::ALL;
 
 /// The metric's residual, written out (DESIGN §7).
 fn residual(metric: Metric, r: f64, y: f64, cos_i: f64) -> f64 {
