@@ -1,6 +1,7 @@
 //! `brdfkit compare` end to end.
 #![cfg(feature = "cli")]
 
+use brdfkit::models::ModelKind;
 use brdfkit::render::Image;
 use brdfkit::{Brdf, Material};
 use std::fmt::Write as _;
@@ -215,4 +216,48 @@ fn compare_runs_on_the_bundled_fixture() {
     assert!(Image::read_exr(&rep.join("spheres.exr"))
         .unwrap()
         .all_finite());
+}
+
+#[test]
+fn compare_models_all_fits_every_family_once() {
+    let dir = tempfile::tempdir().unwrap();
+    write_csv(&dir.path().join("data.csv"));
+    let o = brdfkit(
+        &[
+            "compare",
+            "data.csv",
+            "-o",
+            "rep",
+            "--size",
+            "16",
+            "--quiet",
+            "--json",
+            "--models",
+            "all,phong",
+            "--solvers",
+            "brent",
+        ],
+        dir.path(),
+    );
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let mut got: Vec<String> = v["fits"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["model"].as_str().unwrap().to_string())
+        .collect();
+    got.sort();
+    let mut want: Vec<String> = ModelKind::ALL
+        .iter()
+        .map(|k| k.name().to_string())
+        .collect();
+    want.sort();
+    // every family once: `phong` after `all` is not fitted twice
+    assert_eq!(got, want);
 }

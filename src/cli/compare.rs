@@ -34,6 +34,7 @@ const MAX_NEAREST_SAMPLES: usize = 20_000;
 Examples:
   brdfkit compare                      # the bundled fixture, report in ./brdfkit-report
   brdfkit compare blue.binary --models phong,cook-torrance --metric cosine -o blue-report
+  brdfkit compare blue.binary --models all --metric log
   brdfkit compare data.csv --solvers brent --max-theta 80 --json --quiet
 
 FILE may be CSV, MERL .binary, ASTM .astm or EXR, or `-` for standard input;
@@ -53,7 +54,7 @@ pub struct Args {
     /// Models to fit, comma-separated (the list: `--help`).
     #[arg(
         long,
-        help = super::models_help(),
+        help = format!("{}; or all (every family)", super::models_help()),
         value_delimiter = ',',
         default_value = "lambert,phong,cook-torrance"
     )]
@@ -206,13 +207,18 @@ fn write_report_in_place(
 
 /// Runs `brdfkit compare`.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    // `all` stands for every family, in `ModelKind::ALL` order
     let models = args
         .models
         .iter()
         .filter(|m| !m.trim().is_empty())
-        .map(|m| ModelKind::parse(m))
+        .map(|m| match m.trim() {
+            "all" => Ok(ModelKind::ALL.to_vec()),
+            m => ModelKind::parse(m).map(|k| vec![k]),
+        })
         .collect::<brdfkit::Result<Vec<_>>>()
-        .map_err(usage)?;
+        .map_err(usage)?
+        .concat();
     let mut unique = Vec::new();
     for m in models {
         if !unique.contains(&m) {
