@@ -111,7 +111,8 @@ pub(crate) fn bucket_of(reach: f64) -> usize {
     if reach.is_nan() || reach == f64::INFINITY {
         return BUCKETS + 1;
     }
-    if !(reach >= f64::from(MIN_EXP).exp2()) {
+    // (NaN returned above)
+    if reach < f64::from(MIN_EXP).exp2() {
         return 0;
     }
     if reach >= f64::from(MAX_EXP).exp2() {
