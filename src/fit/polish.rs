@@ -478,12 +478,8 @@ enum Step {
     Done { passes: u64 },
 }
 
-/// Largest damping tried before the point is taken as a minimum: the
-/// damped step is then a gradient step 10⁻¹² of the Gauss–Newton one.
-const LAMBDA_MAX: f64 = 1e12;
-
 /// One Levenberg–Marquardt step on the `active` parameters, raising the
-/// damping tenfold until the error decreases (up to [`LAMBDA_MAX`]).
+/// damping until the error decreases (at most 8 tries).
 #[allow(clippy::too_many_arguments)]
 fn step<M: FitModel>(
     pr: &Problem<'_, M>,
@@ -495,18 +491,28 @@ fn step<M: FitModel>(
     acc: &mut Acc,
     lambda: &mut f64,
 ) -> Step {
+    let k = active.len();
     let mut extra = 0;
-    while *lambda <= LAMBDA_MAX {
-        let Some((set, delta)) = bounded_delta(acc, ps, x, active, *lambda) else {
+    for _ in 0..8 {
+        let mut a = DMatrix::<f64>::zeros(k, k);
+        let mut b = DVector::<f64>::zeros(k);
+        for (pi, &i) in active.iter().enumerate() {
+            b[pi] = -acc.jtr[i];
+            for (qi, &j) in active.iter().enumerate() {
+                a[(pi, qi)] = acc.jtj[(i, j)];
+            }
+            a[(pi, pi)] *= 1.0 + *lambda;
+        }
+        let Some(delta) = a.cholesky().map(|c| c.solve(&b)) else {
             *lambda *= 100.0;
             continue;
         };
         // the decrease the linear model predicts: −(2 gᵀδ + δᵀAδ); below
         // 1e-15 of the error the fixed point is reached to working precision
         let mut pred = 0.0;
-        for (pi, &i) in set.iter().enumerate() {
+        for (pi, &i) in active.iter().enumerate() {
             pred -= 2.0 * acc.jtr[i] * delta[pi];
-            for (qi, &j) in set.iter().enumerate() {
+            for (qi, &j) in active.iter().enumerate() {
                 pred -= delta[pi] * acc.jtj[(i, j)] * delta[qi];
             }
         }
@@ -514,7 +520,7 @@ fn step<M: FitModel>(
             return Step::Done { passes: extra };
         }
         let mut xn = x.clone();
-        for (pi, &i) in set.iter().enumerate() {
+        for (pi, &i) in active.iter().enumerate() {
             let (lo, hi) = ps.bounds(i);
             ps.set(&mut xn, i, (ps.get(x, i) + delta[pi]).clamp(lo, hi));
         }
@@ -522,20 +528,13 @@ fn step<M: FitModel>(
             return Step::Done { passes: extra };
         }
         // A step whose predicted gain is below 1e-9 of the error, none of
-        // whose parameters hit a bound and none moves by more than 10⁻⁶
-        // (relative), is deep in the quadratic regime: take it without a
-        // verifying pass. (A long step with a tiny predicted gain is not: a
-        // shape the data barely determine — ρs ≈ 0 — may jump far.)
-        let clamped = set
+        // whose parameters hit a bound, is deep in the quadratic regime:
+        // take it without a verifying pass.
+        let clamped = active
             .iter()
             .enumerate()
             .any(|(pi, &i)| ps.get(&xn, i) != ps.get(x, i) + delta[pi]);
-        let moved = |xn: &Solution| {
-            set.iter()
-                .map(|&i| (ps.get(xn, i) - ps.get(x, i)).abs() / (ps.get(x, i).abs() + 1e-3))
-                .fold(0.0, f64::max)
-        };
-        if pred < 1e-9 * acc.sse && !clamped && moved(&xn) <= 1e-6 {
+        if pred < 1e-9 * acc.sse && !clamped {
             *x = xn;
             acc.sse -= pred;
             return Step::Done { passes: extra };
@@ -544,7 +543,10 @@ fn step<M: FitModel>(
         extra += 1;
         if an.sse.is_finite() && an.sse <= acc.sse {
             let rel = (acc.sse - an.sse) / acc.sse.max(f64::MIN_POSITIVE);
-            let moved = moved(&xn);
+            let moved = active
+                .iter()
+                .map(|&i| (ps.get(&xn, i) - ps.get(x, i)).abs() / (ps.get(x, i).abs() + 1e-3))
+                .fold(0.0, f64::max);
             *x = xn;
             *acc = an;
             *lambda = (*lambda / 10.0).max(1e-12);
@@ -558,49 +560,6 @@ fn step<M: FitModel>(
     }
     // no decrease at any damping: the point is a minimum to working precision
     Step::Done { passes: extra }
-}
-
-/// The damped Gauss–Newton step (JᵀWJ + λ·diag) δ = −Jᵀr on the parameters
-/// `active`, less every parameter that sits on a bound and whose step points
-/// out of it (the step re-solved without it, until none does): a projected
-/// step that would push such a parameter outwards is no descent direction
-/// for the others. The parameters kept and their steps; `None` when the
-/// matrix is not positive definite.
-fn bounded_delta(
-    acc: &Acc,
-    ps: &Params<'_>,
-    x: &Solution,
-    active: &[usize],
-    lambda: f64,
-) -> Option<(Vec<usize>, DVector<f64>)> {
-    let mut set = active.to_vec();
-    loop {
-        let k = set.len();
-        let mut a = DMatrix::<f64>::zeros(k, k);
-        let mut b = DVector::<f64>::zeros(k);
-        for (pi, &i) in set.iter().enumerate() {
-            b[pi] = -acc.jtr[i];
-            for (qi, &j) in set.iter().enumerate() {
-                a[(pi, qi)] = acc.jtj[(i, j)];
-            }
-            a[(pi, pi)] *= 1.0 + lambda;
-        }
-        let delta = a.cholesky()?.solve(&b);
-        let keep: Vec<usize> = set
-            .iter()
-            .zip(delta.iter())
-            .filter(|(&i, &d)| {
-                let (lo, hi) = ps.bounds(i);
-                let v = ps.get(x, i);
-                !((v <= lo && d < 0.0) || (v >= hi && d > 0.0))
-            })
-            .map(|(&i, _)| i)
-            .collect();
-        if keep.len() == set.len() {
-            return Some((set, delta));
-        }
-        set = keep;
-    }
 }
 
 /// Standard errors from the sandwich covariance A⁻¹ B A⁻¹ with A = JᵀWJ and

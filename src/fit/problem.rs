@@ -381,22 +381,6 @@ impl<'a, M: FitModel> Problem<'a, M> {
         sub
     }
 
-    /// This problem with its values and metric weights replaced, per
-    /// channel in problem order: the least-squares problem Σ w (R − y)² that
-    /// a non-linear metric becomes when linearised at a model. Only its
-    /// Gram sums are used (it is searched, never polished).
-    pub fn with_targets(&self, y: Vec<Vec<f64>>, w: Vec<Vec<f64>>) -> Problem<'a, M> {
-        let mut out = Problem {
-            y,
-            w,
-            static_part: Vec::new(),
-            tail: Vec::new(),
-            ..self.clone()
-        };
-        out.static_part = out.diffuse_sums();
-        out
-    }
-
     /// The diffuse (b0, y) parts of every channel's Gram matrix.
     fn diffuse_sums(&self) -> Grams {
         (0..self.channels())
