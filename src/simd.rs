@@ -9,8 +9,9 @@
 //! fused multiply-adds, and AVX2 performs the same IEEE operations as SSE2,
 //! so the results are bit-identical on both paths (tested).
 //!
-//! Measured: Phong `eval_batch` on 1M pairs, 42 → 110 M samples/s (the
-//! `models` bench; README "Measured numbers").
+//! Measured: Phong `eval_batch` (mirror lobe) on 1M pairs, 60 → 113 M
+//! samples/s against commit f51b6c9 (`cargo bench --bench models`; README
+//! "Measured numbers").
 
 // The crate denies `unsafe`; this module's one block is the exception.
 #![allow(unsafe_code)]
