@@ -24,6 +24,8 @@ fi
 if [ ! -d .ci/node/node_modules/playwright-core ]; then
     npm install --prefix .ci/node --no-audit --no-fund --silent playwright-core@1.66.0
 fi
-cargo build --release --bin brdfkit
+# --examples as well: the same feature set as `cargo test` (dev-dependencies
+# unified), so after the Rust tests this reuses their build instead of a second one.
+cargo build --release --bin brdfkit --examples
 CHROMIUM="$CHROMIUM" BRDFKIT_BIN="$PWD/target/release/brdfkit" \
     node --test tests/browser/view.test.mjs

@@ -21,7 +21,7 @@ fi
 if [ ! -d "$NODE_PREFIX/node_modules/gltf-validator" ]; then
   npm install --silent --prefix "$NODE_PREFIX" gltf-validator
 fi
-cargo build --release --bin brdfkit --example eval_material
+cargo build --release --bin brdfkit --examples
 BRDFKIT=target/release/brdfkit \
 EVAL_MATERIAL=target/release/examples/eval_material \
 GLTF_VALIDATE=tests/export/validate_gltf.js \

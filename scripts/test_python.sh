@@ -12,6 +12,6 @@ fi
 if ! "$VENV/bin/python" -c "import mitsuba" >/dev/null 2>&1; then
   "$VENV/bin/pip" install -q "mitsuba>=3.5,<4"
 fi
-cargo build --release --bin brdfkit --example rgl_write
+cargo build --release --bin brdfkit --examples
 "$VENV/bin/python" tests/python/test_rgl_mitsuba.py \
   target/release/brdfkit target/release/examples/rgl_write

@@ -13,7 +13,9 @@ fi
 # pip builds the extension with maturin from python/pyproject.toml.
 "$VENV/bin/python" -m pip install -q "./python[dask]" pytest
 # The CLI the tests compare against.
-cargo build --release --bin brdfkit
+# --examples as well: the same feature set as `cargo test` (dev-dependencies
+# unified), so after the Rust tests this reuses their build instead of a second one.
+cargo build --release --bin brdfkit --examples
 set +e
 BRDFKIT_BIN="$PWD/target/release/brdfkit" "$VENV/bin/python" -m pytest -q python/tests
 rc=$?
