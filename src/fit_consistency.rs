@@ -330,6 +330,43 @@ mod problem_sums {
         }
     }
 
+    #[test]
+    fn tail_sums_give_diffuse_residuals_without_cancellation() {
+        // Noiseless Lambert: at the true ρd every tail residual is rounding
+        // only, and the uncentred form ρd²Σb0² − 2ρdΣb0y + Σy² would leave
+        // 10⁻¹⁶·Σy² of cancellation error in their sum.
+        let s = table("lambert", "rho_d=0.3", 20_000);
+        let pr = Problem::<Phong>::new(
+            &s,
+            Metric::L2,
+            crate::models::phong::PhongOptions {
+                lobe: crate::models::Lobe::Mirror,
+                norm: crate::models::Norm::Energy,
+            },
+            1,
+        );
+        let shape: &[f64] = &[1e4];
+        let (end, sums, reference) = pr.tail_from(&[shape]).unwrap();
+        assert!(end < pr.len() / 2, "the test needs a long tail ({end})");
+        let w = pr.weights(0);
+        let yy: f64 = (end..pr.len()).map(|k| w[k] * pr.y[0][k].powi(2)).sum();
+        for rd in [0.3, 0.3 + 1e-9, 0.3 - 1e-6, 0.31] {
+            let want: f64 = (end..pr.len())
+                .map(|k| w[k] * (rd * pr.b0[k] - pr.y[0][k]).powi(2))
+                .sum();
+            let t = sums[0];
+            let d = rd - reference[0];
+            let got = d * d * t[0] - 2.0 * d * t[1] + t[2];
+            // each residual itself carries rounding of ε·y, so the direct sum
+            // is only good to about 2ε·√(Σr²·Σy²)
+            let rounding = 4.0 * f64::EPSILON * (want * yy).sqrt();
+            assert!(
+                (got - want).abs() <= 1e-12 * want + rounding + 1e-28 * yy,
+                "ρd = {rd}: {got:e} vs {want:e} (Σy² = {yy:e})"
+            );
+        }
+    }
+
     fn p_scale(f: f64) -> f64 {
         (f + 2.0) / (2.0 * std::f64::consts::PI)
     }

@@ -291,7 +291,7 @@ fn accumulate_all<M: FitModel>(
     } else {
         pr.tail_from(&x.shape_refs())
     };
-    let n = tail.map_or(pr.len(), |(end, _)| end);
+    let n = tail.map_or(pr.len(), |(end, _, _)| end);
     let add = |mut a: Acc, b: Acc| {
         a.jtj += b.jtj;
         a.jtr += b.jtr;
@@ -312,12 +312,13 @@ fn accumulate_all<M: FitModel>(
         |r| accumulate(pr, metric, x, free, r, cov),
         add,
     );
-    if let Some((_, sums)) = tail {
+    if let Some((_, sums, reference)) = tail {
+        // centred sums (see `Tail`): the residual is d·b0 − u, d = ρd − r₀
         for (c, t) in sums.iter().enumerate() {
-            let rd = x.rho_d[c];
-            acc.sse += rd * rd * t[0] - 2.0 * rd * t[1] + t[2];
+            let d = x.rho_d[c] - reference[c];
+            acc.sse += (d * d * t[0] - 2.0 * d * t[1] + t[2]).max(0.0);
             acc.jtj[(c, c)] += t[0];
-            acc.jtr[c] += rd * t[0] - t[1];
+            acc.jtr[c] += d * t[0] - t[1];
         }
     }
     acc
@@ -478,8 +479,12 @@ enum Step {
     Done { passes: u64 },
 }
 
+/// Largest damping tried before the point is taken as a minimum: the
+/// damped step is then a gradient step 10⁻¹² of the Gauss–Newton one.
+const LAMBDA_MAX: f64 = 1e12;
+
 /// One Levenberg–Marquardt step on the `active` parameters, raising the
-/// damping until the error decreases (at most 8 tries).
+/// damping tenfold until the error decreases (up to [`LAMBDA_MAX`]).
 #[allow(clippy::too_many_arguments)]
 fn step<M: FitModel>(
     pr: &Problem<'_, M>,
@@ -491,28 +496,18 @@ fn step<M: FitModel>(
     acc: &mut Acc,
     lambda: &mut f64,
 ) -> Step {
-    let k = active.len();
     let mut extra = 0;
-    for _ in 0..8 {
-        let mut a = DMatrix::<f64>::zeros(k, k);
-        let mut b = DVector::<f64>::zeros(k);
-        for (pi, &i) in active.iter().enumerate() {
-            b[pi] = -acc.jtr[i];
-            for (qi, &j) in active.iter().enumerate() {
-                a[(pi, qi)] = acc.jtj[(i, j)];
-            }
-            a[(pi, pi)] *= 1.0 + *lambda;
-        }
-        let Some(delta) = a.cholesky().map(|c| c.solve(&b)) else {
+    while *lambda <= LAMBDA_MAX {
+        let Some((set, delta)) = bounded_delta(acc, ps, x, active, *lambda) else {
             *lambda *= 100.0;
             continue;
         };
         // the decrease the linear model predicts: −(2 gᵀδ + δᵀAδ); below
         // 1e-15 of the error the fixed point is reached to working precision
         let mut pred = 0.0;
-        for (pi, &i) in active.iter().enumerate() {
+        for (pi, &i) in set.iter().enumerate() {
             pred -= 2.0 * acc.jtr[i] * delta[pi];
-            for (qi, &j) in active.iter().enumerate() {
+            for (qi, &j) in set.iter().enumerate() {
                 pred -= delta[pi] * acc.jtj[(i, j)] * delta[qi];
             }
         }
@@ -520,7 +515,7 @@ fn step<M: FitModel>(
             return Step::Done { passes: extra };
         }
         let mut xn = x.clone();
-        for (pi, &i) in active.iter().enumerate() {
+        for (pi, &i) in set.iter().enumerate() {
             let (lo, hi) = ps.bounds(i);
             ps.set(&mut xn, i, (ps.get(x, i) + delta[pi]).clamp(lo, hi));
         }
@@ -528,13 +523,20 @@ fn step<M: FitModel>(
             return Step::Done { passes: extra };
         }
         // A step whose predicted gain is below 1e-9 of the error, none of
-        // whose parameters hit a bound, is deep in the quadratic regime:
-        // take it without a verifying pass.
-        let clamped = active
+        // whose parameters hit a bound and none moves by more than 10⁻⁶
+        // (relative), is deep in the quadratic regime: take it without a
+        // verifying pass. (A long step with a tiny predicted gain is not: a
+        // shape the data barely determine — ρs ≈ 0 — may jump far.)
+        let clamped = set
             .iter()
             .enumerate()
             .any(|(pi, &i)| ps.get(&xn, i) != ps.get(x, i) + delta[pi]);
-        if pred < 1e-9 * acc.sse && !clamped {
+        let moved = |xn: &Solution| {
+            set.iter()
+                .map(|&i| (ps.get(xn, i) - ps.get(x, i)).abs() / (ps.get(x, i).abs() + 1e-3))
+                .fold(0.0, f64::max)
+        };
+        if pred < 1e-9 * acc.sse && !clamped && moved(&xn) <= 1e-6 {
             *x = xn;
             acc.sse -= pred;
             return Step::Done { passes: extra };
@@ -543,10 +545,7 @@ fn step<M: FitModel>(
         extra += 1;
         if an.sse.is_finite() && an.sse <= acc.sse {
             let rel = (acc.sse - an.sse) / acc.sse.max(f64::MIN_POSITIVE);
-            let moved = active
-                .iter()
-                .map(|&i| (ps.get(&xn, i) - ps.get(x, i)).abs() / (ps.get(x, i).abs() + 1e-3))
-                .fold(0.0, f64::max);
+            let moved = moved(&xn);
             *x = xn;
             *acc = an;
             *lambda = (*lambda / 10.0).max(1e-12);
@@ -560,6 +559,49 @@ fn step<M: FitModel>(
     }
     // no decrease at any damping: the point is a minimum to working precision
     Step::Done { passes: extra }
+}
+
+/// The damped Gauss–Newton step (JᵀWJ + λ·diag) δ = −Jᵀr on the parameters
+/// `active`, less every parameter that sits on a bound and whose step points
+/// out of it (the step re-solved without it, until none does): a projected
+/// step that would push such a parameter outwards is no descent direction
+/// for the others. The parameters kept and their steps; `None` when the
+/// matrix is not positive definite.
+fn bounded_delta(
+    acc: &Acc,
+    ps: &Params<'_>,
+    x: &Solution,
+    active: &[usize],
+    lambda: f64,
+) -> Option<(Vec<usize>, DVector<f64>)> {
+    let mut set = active.to_vec();
+    loop {
+        let k = set.len();
+        let mut a = DMatrix::<f64>::zeros(k, k);
+        let mut b = DVector::<f64>::zeros(k);
+        for (pi, &i) in set.iter().enumerate() {
+            b[pi] = -acc.jtr[i];
+            for (qi, &j) in set.iter().enumerate() {
+                a[(pi, qi)] = acc.jtj[(i, j)];
+            }
+            a[(pi, pi)] *= 1.0 + lambda;
+        }
+        let delta = a.cholesky()?.solve(&b);
+        let keep: Vec<usize> = set
+            .iter()
+            .zip(delta.iter())
+            .filter(|(&i, &d)| {
+                let (lo, hi) = ps.bounds(i);
+                let v = ps.get(x, i);
+                !((v <= lo && d < 0.0) || (v >= hi && d > 0.0))
+            })
+            .map(|(&i, _)| i)
+            .collect();
+        if keep.len() == set.len() {
+            return Some((set, delta));
+        }
+        set = keep;
+    }
 }
 
 /// Standard errors from the sandwich covariance A⁻¹ B A⁻¹ with A = JᵀWJ and

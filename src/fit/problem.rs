@@ -67,11 +67,24 @@ pub(crate) struct Problem<'a, M: FitModel> {
     order: Vec<usize>,
     /// The shape-independent (diffuse) part of every channel's Gram matrix.
     static_part: Grams,
-    /// For the linear metrics, per bucket boundary b and channel, sums over
-    /// the samples from `bucket_start[b]` on of ω b0², ω b0 y, ω y², ω² b0⁴,
-    /// ω² b0³ y, ω² b0² y² (ω the metric weight): the polish adds the
-    /// diffuse-only residuals of the samples no lobe reaches from these.
-    tail: Vec<Vec<[f64; 6]>>,
+    /// For the linear metrics, the sums from which the polish adds the
+    /// diffuse-only residuals of the samples no lobe reaches.
+    tail: Tail,
+}
+
+/// Per bucket boundary b and channel c, sums over the samples from
+/// `bucket_start[b]` on of ω b0², ω b0 u, ω u² with u = y − r₀(c)·b0 (ω the
+/// metric weight). Centred on a reference diffuse r₀ near the fitted one, the
+/// residual sum Σ ω (ρd b0 − y)² = d² Σω b0² − 2d Σω b0 u + Σω u² with
+/// d = ρd − r₀ suffers no cancellation: uncentred, Σ ω y² − … loses every
+/// digit below 10⁻¹⁶·Σ ω y², which on a noiseless table is all of it.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Tail {
+    /// r₀ per channel: the diffuse least-squares fit to the quarter of the
+    /// samples that lobes reach least.
+    pub reference: Vec<f64>,
+    /// Indexed [bucket boundary][channel].
+    pub sums: Vec<Vec<[f64; 3]>>,
 }
 
 /// Reach buckets per octave: the boundaries are 2^e·(1 + j/4), read off a
@@ -235,7 +248,7 @@ impl<'a, M: FitModel> Problem<'a, M> {
             #[cfg(test)]
             order,
             static_part: Vec::new(),
-            tail: Vec::new(),
+            tail: Tail::default(),
         };
         pr.static_part = pr.diffuse_sums();
         if metric.is_linear() {
@@ -306,8 +319,9 @@ impl<'a, M: FitModel> Problem<'a, M> {
 
     /// The first sample no lobe at `shapes` reaches and the tail sums from
     /// there, when the metric is linear.
-    pub(crate) fn tail_from(&self, shapes: &[&[f64]]) -> Option<(usize, &[[f64; 6]])> {
-        if self.tail.is_empty() {
+    /// The sums are centred on [`Tail::reference`].
+    pub(crate) fn tail_from(&self, shapes: &[&[f64]]) -> Option<(usize, &[[f64; 3]], &[f64])> {
+        if self.tail.sums.is_empty() {
             return None;
         }
         let b = if self.lobes == 0 {
@@ -315,7 +329,11 @@ impl<'a, M: FitModel> Problem<'a, M> {
         } else {
             self.first_inactive(shapes)
         };
-        Some((self.bucket_start[b], &self.tail[b]))
+        Some((
+            self.bucket_start[b],
+            &self.tail.sums[b],
+            &self.tail.reference,
+        ))
     }
 
     /// A cheaper problem for the search on a large table: every sample that
@@ -375,10 +393,26 @@ impl<'a, M: FitModel> Problem<'a, M> {
             order: idx.iter().map(|&k| self.order[k]).collect(),
             static_part: Vec::new(),
             // the subsample is only searched, never polished
-            tail: Vec::new(),
+            tail: Tail::default(),
         };
         sub.static_part = sub.diffuse_sums();
         sub
+    }
+
+    /// This problem with its values and metric weights replaced, per
+    /// channel in problem order: the least-squares problem Σ w (R − y)² that
+    /// a non-linear metric becomes when linearised at a model. Only its
+    /// Gram sums are used (it is searched, never polished).
+    pub fn with_targets(&self, y: Vec<Vec<f64>>, w: Vec<Vec<f64>>) -> Problem<'a, M> {
+        let mut out = Problem {
+            y,
+            w,
+            static_part: Vec::new(),
+            tail: Tail::default(),
+            ..self.clone()
+        };
+        out.static_part = out.diffuse_sums();
+        out
     }
 
     /// The diffuse (b0, y) parts of every channel's Gram matrix.
@@ -399,37 +433,48 @@ impl<'a, M: FitModel> Problem<'a, M> {
             .collect()
     }
 
-    /// See [`Problem::tail`]: suffix sums over whole buckets.
-    fn tail_sums(&self) -> Vec<Vec<[f64; 6]>> {
+    /// See [`Tail`]: suffix sums over whole buckets.
+    fn tail_sums(&self) -> Tail {
         let nb = self.bucket_start.len();
         let nc = self.channels();
-        let mut per_bucket = vec![vec![[0.0f64; 6]; nc]; nb];
+        let n = self.len();
+        let reference: Vec<f64> = (0..nc)
+            .map(|c| {
+                let (w, y) = (self.weights(c), &self.y[c]);
+                let (mut bb, mut by) = (0.0, 0.0);
+                for k in n - n / 4..n {
+                    bb += w[k] * self.b0[k] * self.b0[k];
+                    by += w[k] * self.b0[k] * y[k];
+                }
+                if bb > 0.0 && (by / bb).is_finite() {
+                    by / bb
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let mut sums = vec![vec![[0.0f64; 3]; nc]; nb];
         for b in 0..nb - 1 {
-            for (c, out) in per_bucket[b].iter_mut().enumerate() {
-                let w = self.weights(c);
-                let y = &self.y[c];
+            for (c, out) in sums[b].iter_mut().enumerate() {
+                let (w, y, r0) = (self.weights(c), &self.y[c], reference[c]);
                 for k in self.bucket_start[b]..self.bucket_start[b + 1] {
-                    let (om, b0, yk) = (w[k], self.b0[k], y[k]);
-                    let ob = om * b0;
-                    out[0] += ob * b0;
-                    out[1] += ob * yk;
-                    out[2] += om * yk * yk;
-                    let o2b2 = ob * ob;
-                    out[3] += o2b2 * b0 * b0;
-                    out[4] += o2b2 * b0 * yk;
-                    out[5] += o2b2 * yk * yk;
+                    let (om, b0) = (w[k], self.b0[k]);
+                    let u = y[k] - r0 * b0;
+                    out[0] += om * b0 * b0;
+                    out[1] += om * b0 * u;
+                    out[2] += om * u * u;
                 }
             }
         }
         // suffix sums: entry b covers bucket_start[b]..n
         for b in (0..nb - 1).rev() {
             for c in 0..nc {
-                for i in 0..6 {
-                    per_bucket[b][c][i] += per_bucket[b + 1][c][i];
+                for i in 0..3 {
+                    sums[b][c][i] += sums[b + 1][c][i];
                 }
             }
         }
-        per_bucket
+        Tail { reference, sums }
     }
 
     /// The lobe parts of lobe `prepared` over samples `range` into `a`, `b`

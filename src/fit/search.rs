@@ -180,7 +180,12 @@ fn met(status: &TerminationStatus) -> bool {
 }
 
 /// Brent's method on each coordinate in turn (one pass for a 1-D search),
-/// cycled until a cycle gains less than 10⁻¹² of the error (at most 6).
+/// each cycle of several coordinates followed by a line search along the
+/// cycle's displacement (Powell's idea: in a valley that lies across the
+/// axes the coordinates move a little each cycle, the displacement runs
+/// along it); cycled until a cycle gains less than 10⁻¹² of the error (at
+/// most [`CYCLES`]). Each coordinate's line search starts `reach` grid steps
+/// either side of the current point.
 fn coordinate_brent<M: FitModel>(
     obj: &Objective<'_, M>,
     space: &ShapeSpace,
@@ -190,60 +195,183 @@ fn coordinate_brent<M: FitModel>(
     settings: &SearchSettings,
     trace: &Trace,
 ) -> Result<(Vec<f64>, u64, bool)> {
+    let d = u0.len();
+    let mut p = LinePoint {
+        e: cost(obj, space, u0),
+        u: u0.to_vec(),
+        iters: 0,
+        converged: true,
+    };
+    let cycles = if d == 1 { 1 } else { CYCLES };
+    for _ in 0..cycles {
+        let (before, start) = (p.e, p.u.clone());
+        for i in 0..d {
+            let mut dir = vec![0.0; d];
+            dir[i] = 1.0;
+            p.along(obj, space, &dir, reach * steps[i], settings, trace)?;
+        }
+        if d > 1 {
+            let dir: Vec<f64> = p.u.iter().zip(&start).map(|(a, b)| a - b).collect();
+            if dir.iter().any(|&x| x != 0.0) {
+                p.along(obj, space, &dir, 1.0, settings, trace)?;
+            }
+        }
+        if before - p.e <= 1e-12 * before {
+            break;
+        }
+    }
+    Ok((p.u, p.iters, p.converged))
+}
+
+/// Cycles of [`coordinate_brent`] at most.
+const CYCLES: usize = 6;
+
+/// Times a line search's step grows at most (see [`LinePoint::along`]).
+const MAX_EXPANSIONS: usize = 24;
+
+/// The current point of the line searches and their account.
+struct LinePoint {
+    u: Vec<f64>,
+    e: f64,
+    iters: u64,
+    converged: bool,
+}
+
+impl LinePoint {
+    /// A line search on u + s·dir within the ranges: the minimum bracketed
+    /// from s = 0 with steps ±`step`, the step grown by the golden ratio
+    /// while the cost falls (at most [`MAX_EXPANSIONS`] times, so that one
+    /// search follows the line as far as its minimum lies), then Brent's
+    /// method in the bracket. Moves to the best point when it is better.
+    fn along<M: FitModel>(
+        &mut self,
+        obj: &Objective<'_, M>,
+        space: &ShapeSpace,
+        dir: &[f64],
+        step: f64,
+        settings: &SearchSettings,
+        trace: &Trace,
+    ) -> Result<()> {
+        let (s_min, s_max) = line_span(space, &self.u, dir);
+        if s_max <= s_min {
+            return Ok(());
+        }
+        let origin = self.u.clone();
+        let at = |s: f64| -> Vec<f64> { origin.iter().zip(dir).map(|(u, d)| u + s * d).collect() };
+        let mut eval = |s: f64| {
+            let e = cost(obj, space, &at(s));
+            trace.push(e);
+            self.iters += 1;
+            e
+        };
+        let inside = |s: f64| s.clamp(s_min, s_max);
+        // (a, b, c): b the lowest so far, the cost falling from a to b
+        let (mut a, mut b) = (0.0, inside(step));
+        let (f0, mut fb) = (self.e, eval(b));
+        let bracket = if fb >= f0 {
+            let c = inside(-step);
+            let fc = eval(c);
+            if fc >= f0 {
+                (c, b)
+            } else {
+                b = c;
+                fb = fc;
+                expand(&mut eval, &mut a, &mut b, &mut fb, inside)
+            }
+        } else {
+            expand(&mut eval, &mut a, &mut b, &mut fb, inside)
+        };
+        let (lo, hi) = (bracket.0.min(bracket.1), bracket.0.max(bracket.1));
+        let (mut s_best, mut e_best) = if fb < f0 { (b, fb) } else { (0.0, f0) };
+        if hi > lo {
+            let (s, e, n, met) = line_min(obj, space, &at, (lo, hi), settings, trace)?;
+            self.iters += n;
+            self.converged &= met;
+            if e < e_best {
+                (s_best, e_best) = (s, e);
+            }
+        }
+        if e_best < self.e {
+            (self.u, self.e) = (at(s_best), e_best);
+        }
+        Ok(())
+    }
+}
+
+/// Grows the step from a to b (cost `fb` at b, lower than at a) by the
+/// golden ratio while the cost falls, within the ranges (`inside` clamps);
+/// returns a bracket of the minimum.
+fn expand(
+    eval: &mut impl FnMut(f64) -> f64,
+    a: &mut f64,
+    b: &mut f64,
+    fb: &mut f64,
+    inside: impl Fn(f64) -> f64,
+) -> (f64, f64) {
+    const GOLDEN: f64 = 1.618_033_988_749_895;
+    for _ in 0..MAX_EXPANSIONS {
+        let c = inside(*b + GOLDEN * (*b - *a));
+        if c == *b {
+            // the range's end: the minimum is between a and it
+            return (*a, *b);
+        }
+        let fc = eval(c);
+        if fc >= *fb {
+            return (*a, c);
+        }
+        (*a, *b, *fb) = (*b, c, fc);
+    }
+    (*a, *b)
+}
+
+/// The s for which u + s·dir lies in every axis's range.
+fn line_span(space: &ShapeSpace, u: &[f64], dir: &[f64]) -> (f64, f64) {
+    let mut span = (f64::NEG_INFINITY, f64::INFINITY);
+    for ((a, &x), &d) in space.axes.iter().zip(u).zip(dir) {
+        if d != 0.0 {
+            let (p, q) = ((a.range.0 - x) / d, (a.range.1 - x) / d);
+            span = (span.0.max(p.min(q)), span.1.min(p.max(q)));
+        }
+    }
+    span
+}
+
+/// Brent's method on s ↦ the cost at `at(s)` within `bracket`: the best s,
+/// its error, the iterations and whether it met its tolerance.
+fn line_min<M: FitModel>(
+    obj: &Objective<'_, M>,
+    space: &ShapeSpace,
+    at: &dyn Fn(f64) -> Vec<f64>,
+    bracket: (f64, f64),
+    settings: &SearchSettings,
+    trace: &Trace,
+) -> Result<(f64, f64, u64, bool)> {
     struct Line<'b, 'a, M: FitModel> {
         obj: &'b Objective<'a, M>,
         space: &'b ShapeSpace,
-        u: Vec<f64>,
-        i: usize,
+        at: &'b dyn Fn(f64) -> Vec<f64>,
     }
     impl<M: FitModel> CostFunction for Line<'_, '_, M> {
         type Param = f64;
         type Output = f64;
-        fn cost(&self, x: &f64) -> std::result::Result<f64, argmin::core::Error> {
-            let mut u = self.u.clone();
-            u[self.i] = *x;
-            Ok(cost(self.obj, self.space, &u))
+        fn cost(&self, s: &f64) -> std::result::Result<f64, argmin::core::Error> {
+            Ok(cost(self.obj, self.space, &(self.at)(*s)))
         }
     }
-    let mut u = u0.to_vec();
-    let mut e = cost(obj, space, &u);
-    let (mut iters, mut converged) = (0u64, true);
-    let cycles = if u.len() == 1 { 1 } else { 6 };
-    for _ in 0..cycles {
-        let before = e;
-        for i in 0..u.len() {
-            let a = space.axes[i].range;
-            let lo = (u[i] - reach * steps[i]).max(a.0);
-            let hi = (u[i] + reach * steps[i]).min(a.1);
-            if hi <= lo {
-                continue;
-            }
-            let line = Line {
-                obj,
-                space,
-                u: u.clone(),
-                i,
-            };
-            let res = Executor::new(line, BrentOpt::new(lo, hi).set_tolerance(1e-6, 1e-9))
-                .configure(|s| s.max_iters(settings.max_iters))
-                .add_observer(trace.clone(), ObserverMode::Always)
-                .run()
-                .map_err(|e| Error::Fit(e.to_string()))?;
-            let st = res.state;
-            iters += st.iter;
-            converged &= met(&st.termination_status);
-            if let Some(x) = st.best_param {
-                if st.best_cost < e {
-                    u[i] = x;
-                    e = st.best_cost;
-                }
-            }
-        }
-        if before - e <= 1e-12 * before {
-            break;
-        }
-    }
-    Ok((u, iters, converged))
+    let res = Executor::new(
+        Line { obj, space, at },
+        BrentOpt::new(bracket.0, bracket.1).set_tolerance(1e-6, 1e-9),
+    )
+    .configure(|s| s.max_iters(settings.max_iters))
+    .add_observer(trace.clone(), ObserverMode::Always)
+    .run()
+    .map_err(|e| Error::Fit(e.to_string()))?;
+    let st = res.state;
+    let met = met(&st.termination_status);
+    Ok(match st.best_param {
+        Some(s) => (s, st.best_cost, st.iter, met),
+        None => (0.0, f64::INFINITY, st.iter, met),
+    })
 }
 
 /// Nelder–Mead from a simplex of the grid's best point and one grid step

@@ -7,7 +7,7 @@
 use super::assemble::{assemble, Fitted};
 use super::metric::Metric;
 use super::objective::{Axis, Objective, ShapeSpace};
-use super::polish::{polish, Free};
+use super::polish::{polish, Free, Polished};
 use super::problem::{Problem, MAX_LOBES};
 use super::report::{FitErrors, FitReport};
 use super::search::{search, SearchSettings};
@@ -120,7 +120,7 @@ impl Default for FitConfig {
             lobes: 1,
             scan_points: 25,
             max_iters: 200,
-            polish_iters: 12,
+            polish_iters: 100,
             search: Vec::new(),
         }
     }
@@ -352,14 +352,14 @@ fn fit_options<M: FitModel + Into<Material>>(
         obj.problem.weight_sum() * obj.problem.channels() as f64,
     );
 
-    let (u, others, iterations, searched_converged) = if space.axes.is_empty() {
+    let settings = SearchSettings {
+        solver: config.solver,
+        scan_points: config.scan_points,
+        max_iters: config.max_iters,
+    };
+    let (u, others, mut iterations, searched_converged) = if space.axes.is_empty() {
         (Vec::new(), Vec::new(), 0, true)
     } else {
-        let settings = SearchSettings {
-            solver: config.solver,
-            scan_points: config.scan_points,
-            max_iters: config.max_iters,
-        };
         let found = search(&obj, &space, &settings, &trace)?;
         (found.u, found.others, found.iterations, found.converged)
     };
@@ -380,7 +380,7 @@ fn fit_options<M: FitModel + Into<Material>>(
     } else {
         std::iter::once(u).chain(others).collect()
     };
-    let mut polished: Option<super::polish::Polished> = None;
+    let mut polished: Option<Polished> = None;
     for u in starts {
         let start_point = obj.linear(&space.shapes(&u));
         trace.push(start_point.sse);
@@ -396,7 +396,20 @@ fn fit_options<M: FitModel + Into<Material>>(
             polished = Some(p);
         }
     }
-    let polished = polished.ok_or_else(|| Error::Fit("no start for the polish".into()))?;
+    let mut polished = polished.ok_or_else(|| Error::Fit("no start for the polish".into()))?;
+    if !config.metric.is_linear() && !space.axes.is_empty() {
+        let search = Search {
+            obj: &obj,
+            space: &space,
+            settings: &settings,
+            free: &free,
+            config,
+            trace: &trace,
+        };
+        let (p, iters) = search.relinearised(polished)?;
+        polished = p;
+        iterations += iters;
+    }
     let error = obj.problem.errors(config.metric, &polished.x);
     trace.finish(error.metric_rmse);
     let solver = if space.axes.is_empty() {
@@ -464,6 +477,93 @@ fn fit_options<M: FitModel + Into<Material>>(
         material,
     };
     Ok((report, prediction))
+}
+
+/// Rounds of the search re-linearised at the polished model (`log`).
+const RELINEARISE_ROUNDS: usize = 3;
+
+/// What a search round needs.
+struct Search<'s, 'a, M: FitModel> {
+    obj: &'s Objective<'a, M>,
+    space: &'s ShapeSpace,
+    settings: &'s SearchSettings,
+    free: &'s Free,
+    config: &'s FitConfig,
+    trace: &'s Trace,
+}
+
+impl<M: FitModel> Search<'_, '_, M> {
+    /// For a metric the search only linearises (`log`): the shape search
+    /// again on the metric linearised at the polished model — the
+    /// Gauss–Newton least-squares problem there — and each of its local
+    /// solutions polished on the true residuals, the best kept; repeated
+    /// while the polish gains (at most [`RELINEARISE_ROUNDS`] times). The
+    /// first search linearises at the data, which misjudges the samples the
+    /// model misses: a peak the model does not reach weighs (1 + y cos θi)⁻²
+    /// there instead of (1 + R cos θi)⁻², and that search can end in another
+    /// basin than the metric's. Returns the best polish and the search
+    /// iterations spent.
+    fn relinearised(&self, mut best: Polished) -> Result<(Polished, u64)> {
+        let mut iterations = 0;
+        for _ in 0..RELINEARISE_ROUNDS {
+            let surrogate = linearised_at(&self.obj.problem, self.config.metric, &best.x);
+            let sobj = objective(surrogate, self.space, self.config)?;
+            let found = search(&sobj, self.space, self.settings, self.trace)?;
+            iterations += found.iterations;
+            let before = best.x.sse;
+            for u in std::iter::once(found.u).chain(found.others) {
+                let start_point = sobj.search_linear(&self.space.shapes(&u));
+                let p = polish(
+                    &self.obj.problem,
+                    self.config.metric,
+                    start_point,
+                    self.free,
+                    self.config.polish_iters,
+                );
+                self.obj.evaluations.fetch_add(p.passes, Ordering::Relaxed);
+                self.trace.push(p.x.sse);
+                if p.x.sse < best.x.sse {
+                    best = p;
+                }
+            }
+            self.obj
+                .evaluations
+                .fetch_add(sobj.evaluations.load(Ordering::Relaxed), Ordering::Relaxed);
+            if best.x.sse >= before * (1.0 - 1e-12) {
+                break;
+            }
+        }
+        Ok((best, iterations))
+    }
+}
+
+/// The least-squares problem of `metric` linearised at the solution `x`:
+/// per sample and channel, with R the model's value there, ρ the metric's
+/// residual and g = ∂ρ/∂R, the weight w·g² and the target R − ρ/g (weight 0
+/// where g is 0).
+fn linearised_at<'a, M: FitModel>(
+    pr: &Problem<'a, M>,
+    metric: Metric,
+    x: &super::problem::Solution,
+) -> Problem<'a, M> {
+    let (nc, n) = (pr.channels(), pr.len());
+    let mut y = vec![vec![0.0; n]; nc];
+    let mut w = vec![vec![0.0; n]; nc];
+    let prepared = x.prepared::<M>(&pr.opts);
+    let active = pr.active_end(&x.shape_refs());
+    pr.predict_range(x, &prepared, active, 0..n, |k, c, r| {
+        let ci = pr.cos_i.get(k).copied().unwrap_or(1.0);
+        let yk = pr.y[c][k];
+        let g = metric.residual_derivative(r, yk, ci, pr.floor);
+        let res = metric.residual(r, yk, ci, pr.floor);
+        if g != 0.0 && g.is_finite() && res.is_finite() {
+            y[c][k] = r - res / g;
+            w[c][k] = pr.wt[k] * g * g;
+        } else {
+            y[c][k] = yk;
+        }
+    });
+    pr.with_targets(y, w)
 }
 
 /// The problem's prediction at `x` for every sample and channel, in the
