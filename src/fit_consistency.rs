@@ -346,7 +346,8 @@ mod problem_sums {
             1,
         );
         let shape: &[f64] = &[1e4];
-        let (end, sums, reference) = pr.tail_from(&[shape]).unwrap();
+        let tail = pr.tail_from(&[shape]).unwrap();
+        let (end, sums, reference) = (tail.end, tail.sums, tail.reference);
         assert!(end < pr.len() / 2, "the test needs a long tail ({end})");
         let w = pr.weights(0);
         let yy: f64 = (end..pr.len()).map(|k| w[k] * pr.y[0][k].powi(2)).sum();

@@ -291,7 +291,7 @@ fn accumulate_all<M: FitModel>(
     } else {
         pr.tail_from(&x.shape_refs())
     };
-    let n = tail.map_or(pr.len(), |(end, _, _)| end);
+    let n = tail.as_ref().map_or(pr.len(), |t| t.end);
     let add = |mut a: Acc, b: Acc| {
         a.jtj += b.jtj;
         a.jtr += b.jtr;
@@ -312,10 +312,10 @@ fn accumulate_all<M: FitModel>(
         |r| accumulate(pr, metric, x, free, r, cov),
         add,
     );
-    if let Some((_, sums, reference)) = tail {
+    if let Some(tail) = tail {
         // centred sums (see `Tail`): the residual is d·b0 − u, d = ρd − r₀
-        for (c, t) in sums.iter().enumerate() {
-            let d = x.rho_d[c] - reference[c];
+        for (c, t) in tail.sums.iter().enumerate() {
+            let d = x.rho_d[c] - tail.reference[c];
             acc.sse += (d * d * t[0] - 2.0 * d * t[1] + t[2]).max(0.0);
             acc.jtj[(c, c)] += t[0];
             acc.jtr[c] += d * t[0] - t[1];

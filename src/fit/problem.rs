@@ -72,6 +72,16 @@ pub(crate) struct Problem<'a, M: FitModel> {
     tail: Tail,
 }
 
+/// The samples no lobe reaches, from [`Problem::tail_from`].
+pub(crate) struct TailView<'p> {
+    /// The first of them (they run to the end).
+    pub end: usize,
+    /// Their centred sums per channel (see [`Tail`]).
+    pub sums: &'p [[f64; 3]],
+    /// The reference diffuse per channel.
+    pub reference: &'p [f64],
+}
+
 /// Per bucket boundary b and channel c, sums over the samples from
 /// `bucket_start[b]` on of ω b0², ω b0 u, ω u² with u = y − r₀(c)·b0 (ω the
 /// metric weight). Centred on a reference diffuse r₀ near the fitted one, the
@@ -319,8 +329,7 @@ impl<'a, M: FitModel> Problem<'a, M> {
 
     /// The first sample no lobe at `shapes` reaches and the tail sums from
     /// there, when the metric is linear.
-    /// The sums are centred on [`Tail::reference`].
-    pub(crate) fn tail_from(&self, shapes: &[&[f64]]) -> Option<(usize, &[[f64; 3]], &[f64])> {
+    pub(crate) fn tail_from(&self, shapes: &[&[f64]]) -> Option<TailView<'_>> {
         if self.tail.sums.is_empty() {
             return None;
         }
@@ -329,11 +338,11 @@ impl<'a, M: FitModel> Problem<'a, M> {
         } else {
             self.first_inactive(shapes)
         };
-        Some((
-            self.bucket_start[b],
-            &self.tail.sums[b],
-            &self.tail.reference,
-        ))
+        Some(TailView {
+            end: self.bucket_start[b],
+            sums: &self.tail.sums[b],
+            reference: &self.tail.reference,
+        })
     }
 
     /// A cheaper problem for the search on a large table: every sample that
