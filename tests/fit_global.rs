@@ -113,6 +113,22 @@ fn bounded_ls(sums: [f64; 6], lobe: bool) -> (f64, f64) {
 /// and per channel the data.
 struct Table<'a> {
     s: &'a SampleSet,
+    /// ln(1 + y cos θi) per channel and sample: the data's half of the `log`
+    /// residual, the same at every grid point.
+    log_y: Vec<Vec<f64>>,
+}
+
+impl<'a> Table<'a> {
+    fn new(s: &'a SampleSet) -> Self {
+        let cos = &s.pairs().wi_z;
+        let log_y = (0..s.channels().len())
+            .map(|c| {
+                let y = s.values(c);
+                (0..s.len()).map(|k| (y[k] * cos[k]).ln_1p()).collect()
+            })
+            .collect();
+        Table { s, log_y }
+    }
 }
 
 impl Table<'_> {
@@ -129,10 +145,18 @@ impl Table<'_> {
     ) -> (f64, (f64, f64)) {
         let (w, cos, y) = (self.s.weight(), &self.s.pairs().wi_z, self.s.values(c));
         let n = self.s.len();
+        let log_y = &self.log_y[c];
+        // the metric's residual (see `residual`), the data's log term cached
+        let res = |r: f64, k: usize| -> f64 {
+            match metric {
+                Metric::Log => (r * cos[k]).ln_1p() - log_y[k],
+                _ => residual(metric, r, y[k], cos[k]),
+            }
+        };
         let eval = |ab: (f64, f64)| -> f64 {
             (0..n)
                 .map(|k| {
-                    let e = residual(metric, ab.0 * d[k] + ab.1 * l[k], y[k], cos[k]);
+                    let e = res(ab.0 * d[k] + ab.1 * l[k], k);
                     w[k] * e * e
                 })
                 .sum()
@@ -166,7 +190,7 @@ impl Table<'_> {
                     let step = solve(&|k| {
                         let r = ab.0 * d[k] + ab.1 * l[k];
                         let g = cos[k] / (1.0 + r * cos[k]);
-                        let res0 = residual(metric, r, y[k], cos[k]);
+                        let res0 = res(r, k);
                         (g, r - res0 / g)
                     });
                     let mut t = 1.0;
@@ -203,7 +227,7 @@ impl ModelVisitor for Dense<'_> {
     /// The best loss, and where: the options and the shape coordinates.
     type Output = (f64, String);
     fn visit<M: FitModel + Into<Material>>(self) -> (f64, String) {
-        let table = Table { s: self.s };
+        let table = Table::new(self.s);
         // a model without the separate diffuse term (Oren–Nayar) is its
         // coefficient times the lobe alone: a zero diffuse basis, and the
         // lobe built with that coefficient at 1
