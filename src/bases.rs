@@ -64,6 +64,12 @@ pub struct ParamSpec {
     pub log: bool,
     /// A one-line meaning, for help texts.
     pub meaning: &'static str,
+    /// Values (in the parameter's units) that the fitter's scan grid always
+    /// includes besides its even points: configurations where the loss has a
+    /// kink or a basin narrower than a grid cell (Lafortune's ψ = ±π/4, its
+    /// mirror and retro lobes, where a lobe with n at its bound may fit a
+    /// table's exact-peak samples alone).
+    pub marks: &'static [f64],
 }
 
 impl ParamSpec {
@@ -78,6 +84,7 @@ impl ParamSpec {
             search: (0.0, 1.0),
             log: false,
             meaning,
+            marks: &[],
         }
     }
 
@@ -99,6 +106,7 @@ impl ParamSpec {
             search,
             log: true,
             meaning,
+            marks: &[],
         }
     }
 
@@ -117,6 +125,7 @@ impl ParamSpec {
             search: (0.0, 0.0),
             log: false,
             meaning,
+            marks: &[],
         }
     }
 
@@ -137,6 +146,7 @@ impl ParamSpec {
             search: range,
             log: false,
             meaning,
+            marks: &[],
         }
     }
 

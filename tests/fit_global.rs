@@ -514,11 +514,10 @@ fn global_optimum_on_noisy_merl_grid_tables() {
                 },
                 seed: 11,
                 channels: None,
-                // cell centres: at the lower edges (θh = 0 exactly) a GGX
-                // table fitted by Lafortune has its optimum at the ψ = −π/4
-                // kink with n at its bound, which the search misses (×28,
-                // cosine) — open, see the README's global-optimum section
-                merl_cell: brdfkit::measured::merl::MerlCell::Centre,
+                // lower edges (DESIGN §6): θh = 0 exactly, where a GGX table
+                // fitted by Lafortune has its optimum at the ψ = −π/4 kink
+                // with n at its bound (the parameter's grid mark finds it)
+                merl_cell: brdfkit::measured::merl::MerlCell::LowerEdge,
             },
         )
         .expect("synthesis");

@@ -52,9 +52,13 @@ fn points_per_axis(d: usize, scan_points: usize) -> usize {
     }
 }
 
-/// The grid's coordinates: every combination of the axes' points, for two
-/// lobes of one model only those whose first lobe comes first in the first
-/// shape coordinate (the lobes are interchangeable).
+/// The grid's coordinates: every combination of the axes' points — `n`
+/// even points over each range plus the parameter's [`marks`] inside it —
+/// for two lobes of one model only those whose first lobe comes first in the
+/// first shape coordinate (the lobes are interchangeable). The steps are
+/// the even spacing.
+///
+/// [`marks`]: crate::bases::ParamSpec::marks
 fn grid(space: &ShapeSpace, scan_points: usize) -> (Vec<Vec<f64>>, Vec<f64>) {
     let d = space.axes.len();
     let n = points_per_axis(d, scan_points);
@@ -63,18 +67,32 @@ fn grid(space: &ShapeSpace, scan_points: usize) -> (Vec<Vec<f64>>, Vec<f64>) {
         .iter()
         .map(|a| (a.range.1 - a.range.0) / (n - 1) as f64)
         .collect();
-    let total = n.pow(d as u32);
+    let coords: Vec<Vec<f64>> = space
+        .axes
+        .iter()
+        .zip(&steps)
+        .map(|(a, s)| {
+            let mut c: Vec<f64> = (0..n).map(|i| a.range.0 + s * i as f64).collect();
+            for &m in a.spec.marks {
+                let u = a.spec.to_coord(m);
+                if u > a.range.0 && u < a.range.1 && !c.contains(&u) {
+                    c.push(u);
+                }
+            }
+            c.sort_by(f64::total_cmp);
+            c
+        })
+        .collect();
+    let total: usize = coords.iter().map(Vec::len).product();
     let mut out = Vec::with_capacity(total);
     for idx in 0..total {
         let mut rest = idx;
-        let u: Vec<f64> = space
-            .axes
+        let u: Vec<f64> = coords
             .iter()
-            .zip(&steps)
-            .map(|(a, s)| {
-                let i = rest % n;
-                rest /= n;
-                a.range.0 + s * i as f64
+            .map(|c| {
+                let i = rest % c.len();
+                rest /= c.len();
+                c[i]
             })
             .collect();
         out.push(u);

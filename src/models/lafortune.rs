@@ -54,7 +54,7 @@ use crate::brdf::{Brdf, DirectionPairsRef};
 use crate::{Error, Result, Spectrum};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
-use std::f64::consts::{FRAC_PI_2, PI};
+use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
 /// The parameter table.
 pub const PARAMS: &[ParamSpec] = &[
@@ -68,6 +68,9 @@ pub const PARAMS: &[ParamSpec] = &[
         search: (-FRAC_PI_2, FRAC_PI_2),
         log: false,
         meaning: "lobe direction atan2(Cxy, Cz), shared by all channels",
+        // the mirror and retro lobes (|Cxy| = |Cz|): the lobe's peak value
+        // has a kink there, and at n → ∞ a basin narrower than any grid cell
+        marks: &[-FRAC_PI_4, FRAC_PI_4],
     },
     ParamSpec::log_shape(
         "n",
