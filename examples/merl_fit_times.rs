@@ -7,6 +7,7 @@
 //!
 //! ```sh
 //! cargo run --release --example merl_fit_times
+//! cargo run --release --example merl_fit_times -- gltf,phong log   # some only
 //! ```
 
 use brdfkit::fit::{fit, FitConfig, Metric};
@@ -33,23 +34,29 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         samples.channels().len(),
         std::thread::available_parallelism().map_or(1, |n| n.get())
     );
-    println!("| model | metric | median fit time (s) | runs | metric RMSE |");
-    println!("|---|---|---|---|---|");
-    for kind in ModelKind::ALL {
-        for metric in [Metric::Cosine, Metric::Log] {
+    println!("| model | metric | median fit time (s) | runs | metric RMSE | passes | search iterations |");
+    println!("|---|---|---|---|---|---|---|");
+    // optional filters: model names and metric names, comma-separated
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let wanted = |i: usize, name: &str| args.get(i).is_none_or(|a| a.split(',').any(|w| w == name));
+    for kind in ModelKind::ALL.into_iter().filter(|k| wanted(0, k.name())) {
+        for metric in [Metric::Cosine, Metric::Log]
+            .into_iter()
+            .filter(|m| wanted(1, m.name()))
+        {
             let config = FitConfig {
                 metric,
                 ..FitConfig::default()
             };
             let mut times = Vec::new();
-            let mut err = 0.0;
+            let (mut err, mut passes, mut iters) = (0.0, 0, 0);
             for _ in 0..RUNS {
                 let r = fit(&samples, kind, &config)?;
                 times.push(r.seconds);
-                err = r.error.metric_rmse;
+                (err, passes, iters) = (r.error.metric_rmse, r.evaluations, r.iterations);
             }
             println!(
-                "| {} | {} | {:.3} | {RUNS} | {err:.4e} |",
+                "| {} | {} | {:.3} | {RUNS} | {err:.4e} | {passes} | {iters} |",
                 kind.name(),
                 metric.name(),
                 median(times)

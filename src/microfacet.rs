@@ -67,6 +67,36 @@ impl Distribution {
         }
     }
 
+    /// m·∂L/∂m for [`Distribution::lambda_scaled`]'s L (what d ln m moves
+    /// it by). GGX: m² s²/(2√(c² + m² s²)); Beckmann: m s e^(−a²)/(2√π)
+    /// (the erfc term's derivative cancels the rest of the exponential's).
+    #[inline]
+    #[must_use]
+    pub fn lambda_scaled_dlogm(self, cos_t: f64, m: f64) -> f64 {
+        if cos_t >= 1.0 {
+            return 0.0;
+        }
+        let c = cos_t.max(0.0);
+        let s = (1.0 - c * c).max(0.0).sqrt();
+        match self {
+            Distribution::Beckmann => {
+                if c > 26.0 * m * s {
+                    return 0.0;
+                }
+                let a = c / (m * s);
+                0.5 * m * s * (-a * a).exp() / PI.sqrt()
+            }
+            Distribution::Ggx => {
+                let q = (c * c + m * m * s * s).sqrt();
+                if q == 0.0 {
+                    0.0
+                } else {
+                    0.5 * m * m * s * s / q
+                }
+            }
+        }
+    }
+
     /// Smith's Λ for a direction with cos θ = `cos_t` (exact forms).
     ///
     /// Beckmann: Λ = (erf(a) − 1)/2 + exp(−a²)/(2a√π), a = 1/(m tan θ).
@@ -273,6 +303,30 @@ impl Masking {
             Masking::SmithCorrelated => {
                 let (li, lv) = (d.lambda_scaled(cos_i, m), d.lambda_scaled(cos_v, m));
                 0.25 / (cos_i * cos_v + li * cos_v + lv * cos_i)
+            }
+        }
+    }
+
+    /// d ln(G/(4 cos θi cos θv)) / d ln m for [`Masking::g_over_4cos`]'s
+    /// arguments: 0 for V-cavities (no m in them), and from
+    /// [`Distribution::lambda_scaled_dlogm`] for the Smith forms; 0 where the
+    /// term itself is 0.
+    #[inline]
+    #[must_use]
+    pub fn dlog_dlogm(self, d: Distribution, m: f64, cos_i: f64, cos_v: f64) -> f64 {
+        if cos_i <= 0.0 || cos_v <= 0.0 {
+            return 0.0;
+        }
+        let l = |c: f64| (d.lambda_scaled(c, m), d.lambda_scaled_dlogm(c, m));
+        match self {
+            Masking::Vcavity => 0.0,
+            Masking::Smith => {
+                let ((li, dli), (lv, dlv)) = (l(cos_i), l(cos_v));
+                -(dli / (cos_i + li) + dlv / (cos_v + lv))
+            }
+            Masking::SmithCorrelated => {
+                let ((li, dli), (lv, dlv)) = (l(cos_i), l(cos_v));
+                -(dli * cos_v + dlv * cos_i) / (cos_i * cos_v + li * cos_v + lv * cos_i)
             }
         }
     }

@@ -8,7 +8,7 @@ use super::assemble::{assemble, Fitted};
 use super::metric::Metric;
 use super::objective::{Axis, Objective, ShapeSpace};
 use super::polish::{polish, Free, Polished};
-use super::problem::{Problem, MAX_LOBES};
+use super::problem::{Problem, Solution, MAX_LOBES};
 use super::report::{FitErrors, FitReport};
 use super::search::{search, SearchSettings};
 use super::trace::Trace;
@@ -380,23 +380,16 @@ fn fit_options<M: FitModel + Into<Material>>(
     } else {
         std::iter::once(u).chain(others).collect()
     };
-    let mut polished: Option<Polished> = None;
-    for u in starts {
-        let start_point = obj.linear(&space.shapes(&u));
-        trace.push(start_point.sse);
-        let p = polish(
-            &obj.problem,
-            config.metric,
-            start_point,
-            &free,
-            config.polish_iters,
-        );
-        obj.evaluations.fetch_add(p.passes, Ordering::Relaxed);
-        if polished.as_ref().is_none_or(|b| p.x.sse < b.x.sse) {
-            polished = Some(p);
-        }
-    }
-    let mut polished = polished.ok_or_else(|| Error::Fit("no start for the polish".into()))?;
+    let starts = starts
+        .iter()
+        .map(|u| {
+            let x = obj.linear(&space.shapes(u));
+            trace.push(x.sse);
+            x
+        })
+        .collect();
+    let mut polished = polish_best(&obj, config.metric, starts, &free, config, None)
+        .ok_or_else(|| Error::Fit("no start for the polish".into()))?;
     if !config.metric.is_linear() && !space.axes.is_empty() {
         let search = Search {
             obj: &obj,
@@ -479,6 +472,49 @@ fn fit_options<M: FitModel + Into<Material>>(
     Ok((report, prediction))
 }
 
+/// The best of `starts` polished on the whole table, when it beats
+/// `incumbent` (always, without one). On a table the search subsamples,
+/// with several starts or an incumbent to beat, each start is polished on
+/// the subsample first (a pass there costs a fortieth of a full one) and
+/// only the best of them, if it beats the incumbent polished there too, is
+/// polished on the whole table.
+fn polish_best<M: FitModel>(
+    obj: &Objective<'_, M>,
+    metric: Metric,
+    starts: Vec<Solution>,
+    free: &Free,
+    config: &FitConfig,
+    incumbent: Option<&Polished>,
+) -> Option<Polished> {
+    let on = |pr: &Problem<'_, M>, x: Solution| {
+        let p = polish(pr, metric, x, free, config.polish_iters);
+        // passes over the whole table, a subsample's counted by their share
+        let share = (p.passes as usize * pr.len()).div_ceil(obj.problem.len().max(1));
+        obj.evaluations.fetch_add(share as u64, Ordering::Relaxed);
+        p
+    };
+    let best_of = |pr: &Problem<'_, M>, starts: Vec<Solution>| {
+        starts
+            .into_iter()
+            .map(|x| on(pr, x))
+            .min_by(|a, b| a.x.sse.total_cmp(&b.x.sse))
+    };
+    let beats = |p: &Polished, q: Option<&Polished>| q.is_none_or(|q| p.x.sse < q.x.sse);
+    let screened = match &obj.scan {
+        Some(sub) if starts.len() > 1 || incumbent.is_some() => {
+            let best = best_of(sub, starts)?;
+            if let Some(inc) = incumbent {
+                if !beats(&best, Some(&on(sub, inc.x.clone()))) {
+                    return None;
+                }
+            }
+            vec![best.x]
+        }
+        _ => starts,
+    };
+    best_of(&obj.problem, screened).filter(|p| beats(p, incumbent))
+}
+
 /// Rounds of the search re-linearised at the polished model (`log`).
 const RELINEARISE_ROUNDS: usize = 3;
 
@@ -511,20 +547,20 @@ impl<M: FitModel> Search<'_, '_, M> {
             let found = search(&sobj, self.space, self.settings, self.trace)?;
             iterations += found.iterations;
             let before = best.x.sse;
-            for u in std::iter::once(found.u).chain(found.others) {
-                let start_point = sobj.search_linear(&self.space.shapes(&u));
-                let p = polish(
-                    &self.obj.problem,
-                    self.config.metric,
-                    start_point,
-                    self.free,
-                    self.config.polish_iters,
-                );
-                self.obj.evaluations.fetch_add(p.passes, Ordering::Relaxed);
+            let starts = std::iter::once(found.u)
+                .chain(found.others)
+                .map(|u| sobj.search_linear(&self.space.shapes(&u)))
+                .collect();
+            if let Some(p) = polish_best(
+                self.obj,
+                self.config.metric,
+                starts,
+                self.free,
+                self.config,
+                Some(&best),
+            ) {
                 self.trace.push(p.x.sse);
-                if p.x.sse < best.x.sse {
-                    best = p;
-                }
+                best = p;
             }
             self.obj
                 .evaluations

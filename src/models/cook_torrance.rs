@@ -596,12 +596,15 @@ impl FitModel for CookTorrance {
     /// Analytic in ln m for V-cavity (G does not depend on m): ∂ln D/∂ln m;
     /// the Smith terms use the default central difference.
     fn lobe_grad(o: &CtOptions, g: &CtGeom, shape: &[f64], grad: &mut [[f64; 2]]) -> [f64; 2] {
-        if o.g != Masking::Vcavity {
-            return default_grad(o, g, shape, grad);
-        }
         let p = Self::prepare(o, shape);
         let v = Self::lobe(o, g, &p);
-        let dl = p.ds.dlog_dlogm(&g.h);
+        if shape[0] < M_MIN {
+            // clamped: the lobe does not move with m here
+            grad[0] = [0.0, 0.0];
+            return v;
+        }
+        // F does not depend on m: d ln lobe = d ln D + d ln (G/4 cos cos)
+        let dl = p.ds.dlog_dlogm(&g.h) + o.g.dlog_dlogm(o.d, p.m, g.cos_i, g.cos_v);
         grad[0] = [v[0] * dl, v[1] * dl];
         v
     }
@@ -689,17 +692,6 @@ impl FitModel for CookTorrance {
         v.push(("fresnel", ModelValue::Word(self.fresnel.kind().name())));
         v
     }
-}
-
-/// The trait's default central difference (named, so the override can fall
-/// back to it).
-fn default_grad(o: &CtOptions, g: &CtGeom, shape: &[f64], grad: &mut [[f64; 2]]) -> [f64; 2] {
-    let h = 1e-5;
-    let v = CookTorrance::lobe(o, g, &CookTorrance::prepare(o, shape));
-    let a = CookTorrance::lobe(o, g, &CookTorrance::prepare(o, &[shape[0] * f64::exp(h)]));
-    let b = CookTorrance::lobe(o, g, &CookTorrance::prepare(o, &[shape[0] * f64::exp(-h)]));
-    grad[0] = [(a[0] - b[0]) / (2.0 * h), (a[1] - b[1]) / (2.0 * h)];
-    v
 }
 
 impl Brdf for CookTorrance {

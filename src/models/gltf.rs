@@ -448,6 +448,50 @@ impl FitModel for Gltf {
         [a, b]
     }
 
+    /// Analytic: with S = D·V (α = roughness², so d ln α = 2 d ln roughness),
+    /// ∂S/∂ln r = 2 S (d ln D/d ln α + d ln V/d ln α) and A, B affine in m.
+    fn lobe_grad(o: &GltfOptions, g: &GltfGeom, shape: &[f64], grad: &mut [[f64; 2]]) -> [f64; 2] {
+        let p = Self::prepare(o, shape);
+        let v = Self::lobe(o, g, &p);
+        if !g.valid {
+            grad[0] = [0.0, 0.0];
+            grad[1] = [0.0, 0.0];
+            return v;
+        }
+        let d = p.ds.eval(&g.h);
+        let s = if d == 0.0 {
+            0.0
+        } else {
+            let v = o.g.g_over_4cos(
+                Distribution::Ggx,
+                p.alpha,
+                g.cos_i,
+                g.cos_v,
+                g.h.cos_h,
+                g.v_h,
+            );
+            (d * v).min(f64::MAX)
+        };
+        let (m, f) = (p.metallic, p.f0 + (1.0 - p.f0) * g.x5);
+        // α is clamped below: there it does not move with the roughness
+        let ds_du = if shape[0] * shape[0] < ALPHA_MIN || s == 0.0 {
+            0.0
+        } else {
+            let dl = p.ds.dlog_dlogm(&g.h)
+                + o.g.dlog_dlogm(Distribution::Ggx, p.alpha, g.cos_i, g.cos_v);
+            2.0 * s * dl
+        };
+        grad[0] = [
+            ((1.0 - m) * p.w * f + m * g.x5) * ds_du,
+            m * (1.0 - g.x5) * ds_du,
+        ];
+        grad[1] = [
+            -p.w * f * s + s * g.x5,
+            -(1.0 - p.w * f) * crate::geometry::INV_PI + s * (1.0 - g.x5),
+        ];
+        v
+    }
+
     fn assemble(
         o: &GltfOptions,
         rho_d: Spectrum,
