@@ -34,8 +34,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         samples.channels().len(),
         std::thread::available_parallelism().map_or(1, |n| n.get())
     );
-    println!("| model | metric | median fit time (s) | runs | metric RMSE | passes | search iterations |");
-    println!("|---|---|---|---|---|---|---|");
+    println!("| model | metric | median fit time (s) | runs | metric RMSE | passes | search iterations | converged |");
+    println!("|---|---|---|---|---|---|---|---|");
     // optional filters: model names and metric names, comma-separated
     let args: Vec<String> = std::env::args().skip(1).collect();
     let wanted = |i: usize, name: &str| args.get(i).is_none_or(|a| a.split(',').any(|w| w == name));
@@ -49,14 +49,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 ..FitConfig::default()
             };
             let mut times = Vec::new();
-            let (mut err, mut passes, mut iters) = (0.0, 0, 0);
+            let (mut err, mut passes, mut iters, mut conv) = (0.0, 0, 0, false);
             for _ in 0..RUNS {
                 let r = fit(&samples, kind, &config)?;
                 times.push(r.seconds);
-                (err, passes, iters) = (r.error.metric_rmse, r.evaluations, r.iterations);
+                (err, passes, iters, conv) = (
+                    r.error.metric_rmse,
+                    r.evaluations,
+                    r.iterations,
+                    r.converged,
+                );
+                if std::env::var_os("NOTES").is_some() {
+                    eprintln!("{}: {:?}", kind.name(), r.notes);
+                }
             }
             println!(
-                "| {} | {} | {:.3} | {RUNS} | {err:.4e} | {passes} | {iters} |",
+                "| {} | {} | {:.3} | {RUNS} | {err:.4e} | {passes} | {iters} | {conv} |",
                 kind.name(),
                 metric.name(),
                 median(times)
