@@ -299,18 +299,23 @@ mod problem_sums {
         }
     }
 
-    #[test]
-    fn bucketed_sums_equal_brute_force_sums() {
-        let s = table("phong", "rho_d=0.2,rho_s=0.6,f=300", 20_000);
-        let pr = Problem::<Phong>::new(
-            &s,
+    /// The L2 problem of a mirror Phong lobe with one lobe.
+    fn mirror_phong_problem(s: &SampleSet) -> Problem<'_, Phong> {
+        Problem::<Phong>::new(
+            s,
             Metric::L2,
             crate::models::phong::PhongOptions {
                 lobe: crate::models::Lobe::Mirror,
                 norm: crate::models::Norm::Energy,
             },
             1,
-        );
+        )
+    }
+
+    #[test]
+    fn bucketed_sums_equal_brute_force_sums() {
+        let s = table("phong", "rho_d=0.2,rho_s=0.6,f=300", 20_000);
+        let pr = mirror_phong_problem(&s);
         for f in [1.0, 30.0, 300.0, 1e4, 1e6] {
             check_against_brute(&pr, &[f]);
             // the skipped samples really are negligible there
@@ -336,15 +341,7 @@ mod problem_sums {
         // only, and the uncentred form ρd²Σb0² − 2ρdΣb0y + Σy² would leave
         // 10⁻¹⁶·Σy² of cancellation error in their sum.
         let s = table("lambert", "rho_d=0.3", 20_000);
-        let pr = Problem::<Phong>::new(
-            &s,
-            Metric::L2,
-            crate::models::phong::PhongOptions {
-                lobe: crate::models::Lobe::Mirror,
-                norm: crate::models::Norm::Energy,
-            },
-            1,
-        );
+        let pr = mirror_phong_problem(&s);
         let shape: &[f64] = &[1e4];
         let tail = pr.tail_from(&[shape]).unwrap();
         let (end, sums, reference) = (tail.end, tail.sums, tail.reference);

@@ -49,22 +49,32 @@ impl Distribution {
     #[inline]
     #[must_use]
     pub fn lambda_scaled(self, cos_t: f64, m: f64) -> f64 {
-        if cos_t >= 1.0 {
+        let Some((c, s)) = self.lambda_angles(cos_t, m) else {
             return 0.0;
-        }
-        let c = cos_t.max(0.0);
-        let s = (1.0 - c * c).max(0.0).sqrt();
+        };
         match self {
             Distribution::Beckmann => {
-                if c > 26.0 * m * s {
-                    // a > 26: erfc(a) and e^(−a²) are below 1e-300
-                    return 0.0;
-                }
                 let a = c / (m * s);
                 0.5 * (-c * libm::erfc(a) + m * s * (-a * a).exp() / PI.sqrt())
             }
             Distribution::Ggx => 0.5 * ((c * c + m * m * s * s).sqrt() - c),
         }
+    }
+
+    /// (cos θ, sin θ) for the Λ forms, `None` where L is exactly 0: at the
+    /// normal, and for Beckmann where a = c/(m s) > 26 (erfc(a) and e^(−a²)
+    /// are below 1e-300 there).
+    #[inline]
+    fn lambda_angles(self, cos_t: f64, m: f64) -> Option<(f64, f64)> {
+        if cos_t >= 1.0 {
+            return None;
+        }
+        let c = cos_t.max(0.0);
+        let s = (1.0 - c * c).max(0.0).sqrt();
+        if self == Distribution::Beckmann && c > 26.0 * m * s {
+            return None;
+        }
+        Some((c, s))
     }
 
     /// m·∂L/∂m for [`Distribution::lambda_scaled`]'s L (what d ln m moves
@@ -73,16 +83,11 @@ impl Distribution {
     #[inline]
     #[must_use]
     pub fn lambda_scaled_dlogm(self, cos_t: f64, m: f64) -> f64 {
-        if cos_t >= 1.0 {
+        let Some((c, s)) = self.lambda_angles(cos_t, m) else {
             return 0.0;
-        }
-        let c = cos_t.max(0.0);
-        let s = (1.0 - c * c).max(0.0).sqrt();
+        };
         match self {
             Distribution::Beckmann => {
-                if c > 26.0 * m * s {
-                    return 0.0;
-                }
                 let a = c / (m * s);
                 0.5 * m * s * (-a * a).exp() / PI.sqrt()
             }

@@ -593,8 +593,9 @@ impl FitModel for CookTorrance {
         }
     }
 
-    /// Analytic in ln m for V-cavity (G does not depend on m): ∂ln D/∂ln m;
-    /// the Smith terms use the default central difference.
+    /// Analytic in ln m: ∂ln D/∂ln m, plus for the Smith terms
+    /// ∂ln(G/(4 cos θi cos θv))/∂ln m ([`Masking::dlog_dlogm`]; V-cavities
+    /// do not depend on m). F does not depend on m.
     fn lobe_grad(o: &CtOptions, g: &CtGeom, shape: &[f64], grad: &mut [[f64; 2]]) -> [f64; 2] {
         let p = Self::prepare(o, shape);
         let v = Self::lobe(o, g, &p);

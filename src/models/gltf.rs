@@ -355,6 +355,24 @@ pub struct GltfPrepared {
     w: f64,
 }
 
+/// S = D·V of appendix B.3.2 at a pair (capped at `f64::MAX`).
+#[inline(always)]
+fn specular(o: &GltfOptions, g: &GltfGeom, p: &GltfPrepared) -> f64 {
+    let d = p.ds.eval(&g.h);
+    if d == 0.0 {
+        return 0.0;
+    }
+    let v = o.g.g_over_4cos(
+        Distribution::Ggx,
+        p.alpha,
+        g.cos_i,
+        g.cos_v,
+        g.h.cos_h,
+        g.v_h,
+    );
+    (d * v).min(f64::MAX)
+}
+
 /// A channel-independent constant, or its default.
 fn constant(fixed: &Fixed, spec: &ParamSpec, default: f64) -> Result<f64> {
     match fixed.spectrum(spec.name) {
@@ -427,20 +445,7 @@ impl FitModel for Gltf {
         if !g.valid {
             return [0.0, 0.0];
         }
-        let d = p.ds.eval(&g.h);
-        let s = if d == 0.0 {
-            0.0
-        } else {
-            let v = o.g.g_over_4cos(
-                Distribution::Ggx,
-                p.alpha,
-                g.cos_i,
-                g.cos_v,
-                g.h.cos_h,
-                g.v_h,
-            );
-            (d * v).min(f64::MAX)
-        };
+        let s = specular(o, g, p);
         let m = p.metallic;
         let f = p.f0 + (1.0 - p.f0) * g.x5;
         let a = (1.0 - m) * p.w * f * s + m * s * g.x5;
@@ -458,20 +463,7 @@ impl FitModel for Gltf {
             grad[1] = [0.0, 0.0];
             return v;
         }
-        let d = p.ds.eval(&g.h);
-        let s = if d == 0.0 {
-            0.0
-        } else {
-            let v = o.g.g_over_4cos(
-                Distribution::Ggx,
-                p.alpha,
-                g.cos_i,
-                g.cos_v,
-                g.h.cos_h,
-                g.v_h,
-            );
-            (d * v).min(f64::MAX)
-        };
+        let s = specular(o, g, &p);
         let (m, f) = (p.metallic, p.f0 + (1.0 - p.f0) * g.x5);
         // α is clamped below: there it does not move with the roughness
         let ds_du = if shape[0] * shape[0] < ALPHA_MIN || s == 0.0 {
