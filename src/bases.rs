@@ -652,7 +652,7 @@ pub fn mix_spec(table: &'static [ParamSpec]) -> Option<&'static ParamSpec> {
 /// diffuse term ([`FitModel::DIFFUSE`] false) ρd·(A + t·B), its single
 /// coefficient passed as `rho_d` (`rho_s` unused). Models call this from
 /// their `eval_dir`.
-#[inline]
+#[inline(always)]
 #[must_use]
 pub fn eval_pair<M: FitModel>(
     opts: &M::Options,

@@ -533,7 +533,7 @@ impl FitModel for CookTorrance {
         o.fresnel == FresnelAt::Schlick
     }
 
-    #[inline]
+    #[inline(always)]
     fn geom(o: &CtOptions, wi: DVec3, wv: DVec3) -> CtGeom {
         let mut hs = wi + wv;
         if hs.length_squared() < 1e-200 {
@@ -715,9 +715,16 @@ impl Brdf for CookTorrance {
         let (o, f0) = self.options_at(lambda_nm);
         let p = <CookTorrance as FitModel>::prepare(&o, &[self.m]);
         let (kd, ks) = (self.rho_d.at(lambda_nm), self.rho_s.at(lambda_nm));
-        for (k, v) in out.iter_mut().enumerate().take(n) {
-            *v = eval_pair::<CookTorrance>(&o, &p, kd, ks, f0, pairs.wi(k), pairs.wv(k));
-        }
+        let out = &mut out[..n];
+        // compiled with the wider vector instructions where the CPU has them
+        crate::simd::wide(
+            #[inline(always)]
+            move || {
+                for (k, v) in out.iter_mut().enumerate() {
+                    *v = eval_pair::<CookTorrance>(&o, &p, kd, ks, f0, pairs.wi(k), pairs.wv(k));
+                }
+            },
+        );
     }
 }
 
