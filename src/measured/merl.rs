@@ -455,14 +455,7 @@ impl MerlTable {
 
     /// Converts the data part (exactly `3·CELLS·8` bytes, checked by the caller).
     fn convert(data: &[u8], path: &Path) -> Result<Self> {
-        let stored: Vec<f64> = data
-            .chunks_exact(8)
-            .map(|c| {
-                let mut b = [0u8; 8];
-                b.copy_from_slice(c);
-                f64::from_le_bytes(b)
-            })
-            .collect();
+        let stored = super::le_f64s(data);
         if let Some(n) = stored.iter().position(|v| !v.is_finite()) {
             let cell = n % CELLS;
             return Err(byte_error(

@@ -389,6 +389,18 @@ pub fn load_brdf_from_bytes(
     )))
 }
 
+/// Little-endian f64 values of `data` (a trailing partial value is ignored:
+/// the binary readers check lengths first), as MERL and UTIA store them.
+pub(crate) fn le_f64s(data: &[u8]) -> Vec<f64> {
+    data.chunks_exact(8)
+        .map(|c| {
+            let mut b = [0u8; 8];
+            b.copy_from_slice(c);
+            f64::from_le_bytes(b)
+        })
+        .collect()
+}
+
 /// A number as the writers print it: the shortest text that reads back to
 /// the same f64, in exponent form outside [10⁻⁵, 10¹⁶).
 ///

@@ -218,14 +218,7 @@ impl UtiaTable {
     /// [`FILE_LEN`] (truncated, or trailing bytes), a NaN or ±Inf value.
     pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Self> {
         check_len(bytes.len() as u64, path)?;
-        let stored: Vec<f64> = bytes
-            .chunks_exact(8)
-            .map(|c| {
-                let mut b = [0u8; 8];
-                b.copy_from_slice(c);
-                f64::from_le_bytes(b)
-            })
-            .collect();
+        let stored = super::le_f64s(bytes);
         if let Some(n) = stored.iter().position(|v| !v.is_finite()) {
             return Err(byte_error(
                 path,
