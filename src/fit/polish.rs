@@ -16,7 +16,7 @@
 
 use super::metric::Metric;
 use super::objective::ShapeSpace;
-use super::problem::{Problem, Solution};
+use super::problem::{Problem, Solution, MAX_LOBES};
 use crate::bases::FitModel;
 use nalgebra::{DMatrix, DVector};
 
@@ -117,7 +117,13 @@ fn accumulate<M: FitModel>(
         ($qn:expr) => {
             crate::simd::wide(
                 #[inline(always)]
-                move || accumulate_q::<M, $qn>(pr, metric, x, free, range, cov),
+                move || {
+                    if cov {
+                        accumulate_lanes::<M, $qn, true>(pr, metric, x, free, range)
+                    } else {
+                        accumulate_lanes::<M, $qn, false>(pr, metric, x, free, range)
+                    }
+                },
             )
         };
     }
@@ -130,128 +136,30 @@ fn accumulate<M: FitModel>(
     }
 }
 
-/// [`accumulate`] with the block size `QN` ≥ the number of non-zeros.
-#[inline(always)]
-fn accumulate_q<M: FitModel, const QN: usize>(
-    pr: &Problem<'_, M>,
-    metric: Metric,
-    x: &Solution,
-    free: &Free,
-    range: std::ops::Range<usize>,
-    cov: bool,
+/// The covariance pass's per-channel blocks (upper triangles) and moments.
+struct CovBlocks<'b, const QN: usize> {
+    ba: &'b [[[f64; QN]; QN]],
+    bb: &'b [[[f64; QN]; QN]],
+    reg: [f64; 6],
+}
+
+/// The per-channel blocks (upper triangles) of JᵀWJ and JᵀWr placed into
+/// the whole parameter layout.
+fn assemble_acc<const QN: usize>(
+    lay: &Layout,
+    blocks: &[[[f64; QN]; QN]],
+    rhs: &[[f64; QN]],
+    sse: f64,
+    cov: Option<CovBlocks<'_, QN>>,
 ) -> Acc {
-    let lay = Layout {
-        nc: pr.channels(),
-        lobes: pr.lobes,
-        axes: free.space.axes.len(),
-        mix: pr.mix,
-    };
     let q = lay.block();
-    debug_assert!(q <= QN);
-    let mut blocks = vec![[[0.0f64; QN]; QN]; lay.nc];
-    let nblk = if cov { lay.nc } else { 0 };
-    let mut ba_blocks = vec![[[0.0f64; QN]; QN]; nblk];
-    let mut bb_blocks = vec![[[0.0f64; QN]; QN]; nblk];
-    let mut reg = [0.0f64; 6];
-    let mut rhs = vec![[0.0f64; QN]; lay.nc];
-    let mut sse = 0.0;
-    let mut grad = vec![[[0.0f64; 2]; 3]; lay.lobes];
-    let reachable_end = pr.reachable_end();
-    let mut parts = vec![[0.0f64; 2]; lay.lobes];
-    for k in range {
-        let wk = pr.wt[k];
-        if wk == 0.0 {
-            continue;
-        }
-        let reachable = k < reachable_end;
-        for l in 0..lay.lobes {
-            parts[l] = if reachable {
-                M::lobe_grad(&pr.opts, &pr.geo[k], &x.shape[l], &mut grad[l])
-            } else {
-                grad[l] = [[0.0; 2]; 3];
-                [0.0, 0.0]
-            };
-        }
-        let b0 = pr.b0[k];
-        let ci = if pr.cos_i.is_empty() {
-            1.0
-        } else {
-            pr.cos_i[k]
-        };
-        for c in 0..lay.nc {
-            let t = x.mix[c];
-            let mut r_model = x.rho_d[c] * b0;
-            let mut jv = [0.0f64; QN];
-            jv[0] = b0;
-            let mut dmix = 0.0;
-            for l in 0..lay.lobes {
-                let [a, b] = parts[l];
-                r_model += x.rho_s[l][c] * (a + t * b);
-                jv[1 + l] = a + t * b;
-                dmix += x.rho_s[l][c] * b;
-            }
-            for (ai, ax) in free.space.axes.iter().enumerate() {
-                let [da, db] = grad[ax.lobe][ax.j];
-                jv[1 + lay.lobes + ai] = x.rho_s[ax.lobe][c] * (da + t * db);
-            }
-            if lay.mix {
-                jv[q - 1] = dmix;
-            }
-            let y = pr.y[c][k];
-            let res = metric.residual(r_model, y, ci, pr.floor);
-            let dres = metric.residual_derivative(r_model, y, ci, pr.floor);
-            sse += wk * res * res;
-            let blk = &mut blocks[c];
-            let rr = &mut rhs[c];
-            // unused entries of jv are 0: the loops run over the constant QN
-            for a in 0..QN {
-                jv[a] *= dres;
-            }
-            // the upper triangle (JᵀWJ is symmetric; mirrored below)
-            for a in 0..QN {
-                let wj = wk * jv[a];
-                rr[a] += wj * res;
-                for b in a..QN {
-                    blk[a][b] += wj * jv[b];
-                }
-            }
-            if cov {
-                let d2 = dres * dres;
-                let r2 = r_model * r_model;
-                if d2 > 0.0 {
-                    // additive: ε = m/d; multiplicative: ε = m/(d R)
-                    let ea = res * res / d2;
-                    reg[0] += wk;
-                    reg[1] += wk * ea;
-                    if r2 > 0.0 {
-                        reg[2] += wk;
-                        reg[3] += wk * ea / r2;
-                        // only compares the two noise models' likelihoods:
-                        // the vectorisable ln (≈2e-16) is more than enough
-                        reg[4] += wk * crate::fastmath::ln(r2);
-                    } else {
-                        reg[5] += wk * ea;
-                    }
-                }
-                let sa = wk * wk * d2;
-                let sb = sa * r2;
-                for a in 0..QN {
-                    for b in a..QN {
-                        let jj = jv[a] * jv[b];
-                        ba_blocks[c][a][b] += sa * jj;
-                        bb_blocks[c][a][b] += sb * jj;
-                    }
-                }
-            }
-        }
-    }
     let p = lay.len();
     let mut jtj = DMatrix::<f64>::zeros(p, p);
     let mut jtr = DVector::<f64>::zeros(p);
-    let mut sums = cov.then(|| CovSums {
+    let mut sums = cov.as_ref().map(|c| CovSums {
         ba: DMatrix::<f64>::zeros(p, p),
         bb: DMatrix::<f64>::zeros(p, p),
-        reg,
+        reg: c.reg,
     });
     for c in 0..lay.nc {
         let idx = lay.row(c);
@@ -260,9 +168,9 @@ fn accumulate_q<M: FitModel, const QN: usize>(
             for b in 0..q {
                 let (lo, hi) = (a.min(b), a.max(b));
                 jtj[(idx[a], idx[b])] += blocks[c][lo][hi];
-                if let Some(s) = sums.as_mut() {
-                    s.ba[(idx[a], idx[b])] += ba_blocks[c][lo][hi];
-                    s.bb[(idx[a], idx[b])] += bb_blocks[c][lo][hi];
+                if let (Some(s), Some(cb)) = (sums.as_mut(), cov.as_ref()) {
+                    s.ba[(idx[a], idx[b])] += cb.ba[c][lo][hi];
+                    s.bb[(idx[a], idx[b])] += cb.bb[c][lo][hi];
                 }
             }
         }
@@ -273,6 +181,234 @@ fn accumulate_q<M: FitModel, const QN: usize>(
         sse,
         cov: sums,
     }
+}
+
+/// Rows per stage of [`accumulate_lanes`].
+const STAGE: usize = 256;
+/// Independent accumulation lanes of [`accumulate_lanes`].
+const LANES: usize = 4;
+
+/// The sums of one pass over samples `range` (with the covariance pass's
+/// when `COV`), with the block size `QN` ≥ the number of non-zeros,
+/// arranged for the compiler's vectoriser: per stage of [`STAGE`] rows,
+/// first every lobe's parts and gradients, then per channel the residuals
+/// and the sums in [`LANES`] independent lanes (the innermost loops run over
+/// the lanes, with selects instead of branches). Rows of weight 0
+/// contribute nothing.
+#[inline(always)]
+fn accumulate_lanes<M: FitModel, const QN: usize, const COV: bool>(
+    pr: &Problem<'_, M>,
+    metric: Metric,
+    x: &Solution,
+    free: &Free,
+    range: std::ops::Range<usize>,
+) -> Acc {
+    let lay = Layout {
+        nc: pr.channels(),
+        lobes: pr.lobes,
+        axes: free.space.axes.len(),
+        mix: pr.mix,
+    };
+    let q = lay.block();
+    debug_assert!(q <= QN);
+    let nl = lay.lobes;
+    let mut blk = vec![[[[0.0f64; LANES]; QN]; QN]; lay.nc];
+    let mut rhs = vec![[[0.0f64; LANES]; QN]; lay.nc];
+    let mut sse = [0.0f64; LANES];
+    let ncov = if COV { lay.nc } else { 0 };
+    let mut ba = vec![[[[0.0f64; LANES]; QN]; QN]; ncov];
+    let mut bb = vec![[[[0.0f64; LANES]; QN]; QN]; ncov];
+    let mut reg = [[0.0f64; LANES]; 6];
+    // [lobe][row] parts, [lobe][shape parameter][row] derivatives
+    let mut pa = [[0.0f64; STAGE]; MAX_LOBES];
+    let mut pb = [[0.0f64; STAGE]; MAX_LOBES];
+    let mut ga = [[[0.0f64; STAGE]; 3]; MAX_LOBES];
+    let mut gb = [[[0.0f64; STAGE]; 3]; MAX_LOBES];
+    let reachable_end = pr.reachable_end();
+    let mut s = range.start;
+    while s < range.end {
+        let e = (s + STAGE).min(range.end);
+        let len = e - s;
+        let lobe_end = reachable_end.clamp(s, e) - s;
+        for l in 0..nl {
+            let shape = &x.shape[l];
+            for i in 0..lobe_end {
+                let mut g = [[0.0f64; 2]; 3];
+                let [a, b] = M::lobe_grad(&pr.opts, &pr.geo[s + i], shape, &mut g);
+                pa[l][i] = a;
+                pb[l][i] = b;
+                for j in 0..3 {
+                    ga[l][j][i] = g[j][0];
+                    gb[l][j][i] = g[j][1];
+                }
+            }
+            // (up to the stage's last whole group of lanes)
+            for i in lobe_end..len.next_multiple_of(LANES) {
+                pa[l][i] = 0.0;
+                pb[l][i] = 0.0;
+                for j in 0..3 {
+                    ga[l][j][i] = 0.0;
+                    gb[l][j][i] = 0.0;
+                }
+            }
+        }
+        for c in 0..lay.nc {
+            let t = x.mix[c];
+            let (rd, rs) = (x.rho_d[c], &x.rho_s);
+            let (bl, rh) = (&mut blk[c], &mut rhs[c]);
+            let mut i0 = 0;
+            while i0 < len {
+                // the last group of a range may be partial: its missing
+                // lanes get weight 0
+                let rows = s + i0..s + (i0 + LANES).min(len);
+                let w = lanes_of(&pr.wt, rows.clone(), 0.0);
+                let y = lanes_of(&pr.y[c], rows.clone(), 0.0);
+                let b0 = lanes_of(&pr.b0, rows.clone(), 0.0);
+                let ci = if pr.cos_i.is_empty() {
+                    [1.0; LANES]
+                } else {
+                    lanes_of(&pr.cos_i, rows, 1.0)
+                };
+                let mut jv = [[0.0f64; LANES]; QN];
+                let mut r = [0.0f64; LANES];
+                for lane in 0..LANES {
+                    r[lane] = rd * b0[lane];
+                    jv[0][lane] = b0[lane];
+                }
+                let mut dmix = [0.0f64; LANES];
+                for l in 0..nl {
+                    for lane in 0..LANES {
+                        let i = i0 + lane;
+                        let v = pa[l][i] + t * pb[l][i];
+                        r[lane] += rs[l][c] * v;
+                        jv[1 + l][lane] = v;
+                        dmix[lane] += rs[l][c] * pb[l][i];
+                    }
+                }
+                for (ai, ax) in free.space.axes.iter().enumerate() {
+                    let sc = rs[ax.lobe][c];
+                    for lane in 0..LANES {
+                        let i = i0 + lane;
+                        jv[1 + nl + ai][lane] =
+                            sc * (ga[ax.lobe][ax.j][i] + t * gb[ax.lobe][ax.j][i]);
+                    }
+                }
+                if lay.mix {
+                    jv[q - 1] = dmix;
+                }
+                let (res, dres) = residuals(metric, &r, &y, &ci, pr.floor);
+                for lane in 0..LANES {
+                    // (rows of weight 0 are left out whatever their values)
+                    let keep = w[lane] != 0.0;
+                    let rl = if keep { res[lane] } else { 0.0 };
+                    let dl = if keep { dres[lane] } else { 0.0 };
+                    sse[lane] += w[lane] * rl * rl;
+                    for a in 0..QN {
+                        jv[a][lane] *= dl;
+                    }
+                    for a in 0..QN {
+                        let wj = w[lane] * jv[a][lane];
+                        rh[a][lane] += wj * rl;
+                        for b in a..QN {
+                            bl[a][b][lane] += wj * jv[b][lane];
+                        }
+                    }
+                    if COV {
+                        let (d2, r2) = (dl * dl, r[lane] * r[lane]);
+                        // additive noise: ε = m/d; multiplicative: ε = m/(d R)
+                        let on = d2 > 0.0;
+                        let pos = on && r2 > 0.0;
+                        let ea = if on { rl * rl / d2 } else { 0.0 };
+                        let wl = w[lane];
+                        reg[0][lane] += if on { wl } else { 0.0 };
+                        reg[1][lane] += wl * ea;
+                        reg[2][lane] += if pos { wl } else { 0.0 };
+                        reg[3][lane] += if pos { wl * ea / r2 } else { 0.0 };
+                        // only compares the two noise models' likelihoods:
+                        // the vectorisable ln (≈2e-16) is more than enough
+                        reg[4][lane] += if pos {
+                            wl * crate::fastmath::ln(r2)
+                        } else {
+                            0.0
+                        };
+                        reg[5][lane] += if on && !pos { wl * ea } else { 0.0 };
+                        let sa = wl * wl * d2;
+                        let sb = sa * r2;
+                        for a in 0..QN {
+                            for b in a..QN {
+                                let jj = jv[a][lane] * jv[b][lane];
+                                ba[c][a][b][lane] += sa * jj;
+                                bb[c][a][b][lane] += sb * jj;
+                            }
+                        }
+                    }
+                }
+                i0 += LANES;
+            }
+        }
+        s = e;
+    }
+    let lane_sum = |v: &[f64; LANES]| v.iter().sum::<f64>();
+    let matrices = |m: &[[[[f64; LANES]; QN]; QN]]| -> Vec<[[f64; QN]; QN]> {
+        m.iter()
+            .map(|b| std::array::from_fn(|i| std::array::from_fn(|j| lane_sum(&b[i][j]))))
+            .collect()
+    };
+    let rhs: Vec<[f64; QN]> = rhs
+        .iter()
+        .map(|r| std::array::from_fn(|a| lane_sum(&r[a])))
+        .collect();
+    let (ba, bb) = (matrices(&ba), matrices(&bb));
+    let cov = COV.then(|| CovBlocks {
+        ba: &ba,
+        bb: &bb,
+        reg: std::array::from_fn(|i| lane_sum(&reg[i])),
+    });
+    assemble_acc::<QN>(&lay, &matrices(&blk), &rhs, lane_sum(&sse), cov)
+}
+
+/// `v[rows]` as one group of lanes, padded with `pad` (a whole group is a
+/// plain load).
+#[inline(always)]
+fn lanes_of(v: &[f64], rows: std::ops::Range<usize>, pad: f64) -> [f64; LANES] {
+    let part = &v[rows];
+    match part.try_into() {
+        Ok(group) => group,
+        Err(_) => {
+            let mut out = [pad; LANES];
+            for (o, x) in out.iter_mut().zip(part) {
+                *o = *x;
+            }
+            out
+        }
+    }
+}
+
+/// The metric's residuals and their derivatives in R for one group of lanes
+/// (the metric a constant in each loop, so that the common ones vectorise).
+#[inline(always)]
+fn residuals(
+    metric: Metric,
+    r: &[f64; LANES],
+    y: &[f64; LANES],
+    ci: &[f64; LANES],
+    floor: f64,
+) -> ([f64; LANES], [f64; LANES]) {
+    let mut res = [0.0; LANES];
+    let mut dres = [0.0; LANES];
+    let mut run = |m: Metric| {
+        for l in 0..LANES {
+            res[l] = m.residual(r[l], y[l], ci[l], floor);
+            dres[l] = m.residual_derivative(r[l], y[l], ci[l], floor);
+        }
+    };
+    match metric {
+        Metric::L2 => run(Metric::L2),
+        Metric::Cosine => run(Metric::Cosine),
+        Metric::Relative => run(Metric::Relative),
+        Metric::Log => run(Metric::Log),
+    }
+    (res, dres)
 }
 
 fn accumulate_all<M: FitModel>(

@@ -108,21 +108,107 @@ const MAX_EXP: i32 = 20;
 /// Number of finite reach buckets.
 pub(crate) const BUCKETS: usize = (MAX_EXP - MIN_EXP) as usize * PER_OCTAVE;
 
-/// The geometry and reach bucket of pairs `start..start + out.len()` (the
-/// default and `BUCKETS + 1` below the horizon).
+/// The sort key of the rows below the horizon (after every reach bucket
+/// and the rows where the lobe is exactly 0): b0 = 0 from its start on.
+pub(crate) const BELOW: usize = BUCKETS + 2;
+
+/// The table's rows stably sorted by the reach of the model's lobe, those
+/// below the horizon last.
+struct Sorted<G> {
+    /// The model's geometry in the sorted order.
+    geo: Vec<G>,
+    /// The table row of each sorted row.
+    order: Vec<usize>,
+    /// The start of each key 0..=[`BELOW`] in the sorted order, and the
+    /// number of rows at the end.
+    bucket_start: Vec<usize>,
+}
+
+/// Rows per block of the set-up's first pass (a power of two; small enough
+/// that the allocator reuses the blocks' memory from one fit to the next).
+const BLOCK_BITS: u32 = 13;
+
+/// The model's geometry and the sort key of the pairs of one block.
+struct Block<G> {
+    geo: Vec<G>,
+    key: Vec<u16>,
+}
+
+/// The model's geometry and the sort key of pairs `start..start + len`: the
+/// default geometry and key [`BELOW`] where a pair is below the horizon,
+/// key `BUCKETS + 1` for a model without a lobe. The geometry is computed
+/// for every pair first, in a loop without branches that the compiler
+/// vectorises (a model's geometry is plain arithmetic on any directions).
 #[inline(always)]
-fn geometry_rows<M: FitModel>(
+fn block<M: FitModel>(
     opts: &M::Options,
     p: &crate::brdf::DirectionPairs,
     start: usize,
-    out: &mut [(M::Geom, usize)],
-) {
-    for (i, row) in out.iter_mut().enumerate() {
-        let (wi, wv) = (p.wi(start + i), p.wv(start + i));
-        if wi.z > 0.0 && wv.z > 0.0 {
-            let g = M::geom(opts, wi, wv);
-            *row = (g, bucket_of(M::reach(opts, &g)));
-        }
+    len: usize,
+) -> Block<M::Geom> {
+    let mut geo: Vec<M::Geom> = if M::HAS_LOBE {
+        (start..start + len)
+            .map(|k| M::geom(opts, p.wi(k), p.wv(k)))
+            .collect()
+    } else {
+        vec![M::Geom::default(); len]
+    };
+    let key = (0..len)
+        .map(|i| {
+            let k = start + i;
+            // (the keys are at most BELOW = 270, well inside u16)
+            if !(p.wi_z[k] > 0.0 && p.wv_z[k] > 0.0) {
+                geo[i] = M::Geom::default();
+                BELOW as u16
+            } else if M::HAS_LOBE {
+                bucket_of(M::reach(opts, &geo[i])) as u16
+            } else {
+                (BUCKETS + 1) as u16
+            }
+        })
+        .collect();
+    Block { geo, key }
+}
+
+/// Sorts the rows of `p` by reach bucket (a counting sort: one pass for the
+/// keys and the geometry, one to count, one to place, one to gather).
+fn sort_rows<M: FitModel>(opts: &M::Options, p: &crate::brdf::DirectionPairs) -> Sorted<M::Geom> {
+    let n = p.len();
+    let size = 1usize << BLOCK_BITS;
+    let blocks: Vec<Block<M::Geom>> = crate::par::map_each(n.div_ceil(size), |b| {
+        let start = b * size;
+        crate::simd::wide(
+            #[inline(always)]
+            || block::<M>(opts, p, start, size.min(n - start)),
+        )
+    });
+    let keys = || {
+        blocks
+            .iter()
+            .flat_map(|b| b.key.iter().map(|&k| usize::from(k)))
+    };
+    let mut start = vec![0usize; BELOW + 2];
+    for b in keys() {
+        start[b + 1] += 1;
+    }
+    for i in 1..start.len() {
+        start[i] += start[i - 1];
+    }
+    let mut order = vec![0usize; n];
+    let mut next = start.clone();
+    for (k, b) in keys().enumerate() {
+        order[next[b]] = k;
+        next[b] += 1;
+    }
+    let mask = size - 1;
+    let geo = crate::par::map_collect(n, |i| {
+        let k = order[i];
+        blocks[k >> BLOCK_BITS].geo[k & mask]
+    });
+    Sorted {
+        geo,
+        order,
+        bucket_start: start,
     }
 }
 
@@ -186,48 +272,17 @@ impl<'a, M: FitModel> Problem<'a, M> {
             .fold(0.0f64, |a, &b| a.max(b));
         let floor = Metric::relative_floor(y_max);
 
-        // Geometry and reach in the table's order.
-        let mut rows = vec![(M::Geom::default(), BUCKETS + 1); n];
-        if M::HAS_LOBE {
-            let opts = &opts;
-            crate::par::fill_chunks(&mut rows, CHUNK, |start, chunk| {
-                crate::simd::wide(
-                    #[inline(always)]
-                    move || geometry_rows::<M>(opts, p, start, chunk),
-                );
-            });
-        }
-        // Counting sort into buckets (stable).
-        let mut count = vec![0usize; BUCKETS + 3];
-        for (_, b) in &rows {
-            count[b + 1] += 1;
-        }
-        for i in 1..count.len() {
-            count[i] += count[i - 1];
-        }
-        let bucket_start = count.clone();
-        let mut order = vec![0usize; n];
-        let mut next = count;
-        for (k, (_, b)) in rows.iter().enumerate() {
-            order[next[*b]] = k;
-            next[*b] += 1;
-        }
+        let sorted = sort_rows::<M>(&opts, p);
+        let order = &sorted.order;
         let permute = |v: &[f64]| crate::par::map_collect(n, |i| v[order[i]]);
-        let geo = crate::par::map_collect(n, |i| rows[order[i]].0);
-
         let cos_i = if metric.uses_cos_i() {
             permute(&p.wi_z)
         } else {
             Vec::new()
         };
-        let b0: Vec<f64> = crate::par::map_collect(n, |i| {
-            let k = order[i];
-            if p.wi_z[k] > 0.0 && p.wv_z[k] > 0.0 {
-                INV_PI
-            } else {
-                0.0
-            }
-        });
+        // the rows below the horizon are sorted last
+        let above = sorted.bucket_start[BELOW];
+        let b0 = crate::par::map_collect(n, |i| if i < above { INV_PI } else { 0.0 });
         let y: Vec<Vec<f64>> = samples.all_values().iter().map(|c| permute(c)).collect();
         // the weights over their largest (every sum is a ratio or scales
         // out; weights of 10³⁰⁸ would overflow Σ w): equal weights, the usual
@@ -235,12 +290,19 @@ impl<'a, M: FitModel> Problem<'a, M> {
         let weights = samples.weight();
         let w_max = weights.iter().fold(0.0f64, |a, &b| a.max(b));
         let wt = match weights.first() {
-            Some(&w0) if weights.iter().all(|&x| x == w0) => vec![1.0; n],
+            Some(&w0) if weights.iter().all(|&x| x == w0) => crate::par::map_collect(n, |_| 1.0),
             _ => {
                 let s = if w_max > 0.0 { 1.0 / w_max } else { 1.0 };
                 crate::par::map_collect(n, |i| weights[order[i]] * s)
             }
         };
+        let Sorted {
+            geo,
+            order,
+            bucket_start,
+        } = sorted;
+        #[cfg(not(test))]
+        drop(order);
         let w = metric_weights(metric, &wt, &cos_i, &y, floor);
         let mut pr = Problem {
             samples,
@@ -428,18 +490,46 @@ impl<'a, M: FitModel> Problem<'a, M> {
     fn diffuse_sums(&self) -> Grams {
         (0..self.channels())
             .map(|c| {
-                let w = self.weights(c);
-                let y = &self.y[c];
-                let mut g = Gram::<MAX_RAW>::default();
-                for k in 0..self.len() {
+                let (w, y) = (self.weights(c), &self.y[c]);
+                let [bb, by, yy] = self.sums(0..self.len(), |k| {
                     let wb = w[k] * self.b0[k];
-                    g.g[0][0] += wb * self.b0[k];
-                    g.r[0] += wb * y[k];
-                    g.yy += w[k] * y[k] * y[k];
-                }
+                    [wb * self.b0[k], wb * y[k], w[k] * y[k] * y[k]]
+                });
+                let mut g = Gram::<MAX_RAW>::default();
+                g.g[0][0] = bb;
+                g.r[0] = by;
+                g.yy = yy;
                 g
             })
             .collect()
+    }
+
+    /// Σ f(k) over `range`, in parallel chunks.
+    fn sums<const N: usize>(
+        &self,
+        range: std::ops::Range<usize>,
+        f: impl Fn(usize) -> [f64; N] + Sync + Send,
+    ) -> [f64; N] {
+        let add = |mut a: [f64; N], b: [f64; N]| {
+            for (x, y) in a.iter_mut().zip(b) {
+                *x += y;
+            }
+            a
+        };
+        let start = range.start;
+        crate::par::chunked_reduce(
+            range.len(),
+            CHUNK,
+            || [0.0; N],
+            |r| {
+                let mut acc = [0.0; N];
+                for k in r.start + start..r.end + start {
+                    acc = add(acc, f(k));
+                }
+                acc
+            },
+            add,
+        )
     }
 
     /// See [`Tail`]: suffix sums over whole buckets.
@@ -450,11 +540,10 @@ impl<'a, M: FitModel> Problem<'a, M> {
         let reference: Vec<f64> = (0..nc)
             .map(|c| {
                 let (w, y) = (self.weights(c), &self.y[c]);
-                let (mut bb, mut by) = (0.0, 0.0);
-                for k in n - n / 4..n {
-                    bb += w[k] * self.b0[k] * self.b0[k];
-                    by += w[k] * self.b0[k] * y[k];
-                }
+                let [bb, by] = self.sums(n - n / 4..n, |k| {
+                    let wb = w[k] * self.b0[k];
+                    [wb * self.b0[k], wb * y[k]]
+                });
                 if bb > 0.0 && (by / bb).is_finite() {
                     by / bb
                 } else {
@@ -463,16 +552,17 @@ impl<'a, M: FitModel> Problem<'a, M> {
             })
             .collect();
         let mut sums = vec![vec![[0.0f64; 3]; nc]; nb];
-        for b in 0..nb - 1 {
-            for (c, out) in sums[b].iter_mut().enumerate() {
-                let (w, y, r0) = (self.weights(c), &self.y[c], reference[c]);
-                for k in self.bucket_start[b]..self.bucket_start[b + 1] {
+        for c in 0..nc {
+            let (w, y, r0) = (self.weights(c), &self.y[c], reference[c]);
+            let per_bucket = crate::par::map_each(nb - 1, |b| {
+                self.sums(self.bucket_start[b]..self.bucket_start[b + 1], |k| {
                     let (om, b0) = (w[k], self.b0[k]);
                     let u = y[k] - r0 * b0;
-                    out[0] += om * b0 * b0;
-                    out[1] += om * b0 * u;
-                    out[2] += om * u * u;
-                }
+                    [om * b0 * b0, om * b0 * u, om * u * u]
+                })
+            });
+            for (b, t) in per_bucket.into_iter().enumerate() {
+                sums[b][c] = t;
             }
         }
         // suffix sums: entry b covers bucket_start[b]..n

@@ -320,10 +320,9 @@ impl FitModel for Phong {
     fn lobe_grad(o: &PhongOptions, ln_c: &f64, shape: &[f64], grad: &mut [[f64; 2]]) -> [f64; 2] {
         let p = Self::prepare(o, shape);
         let e = crate::fastmath::exp(p.f * ln_c);
-        if e == 0.0 {
-            grad[0] = [0.0, 0.0];
-            return [0.0, 0.0];
-        }
+        // where the lobe underflows (ln c = −∞ included) its derivative is
+        // 0 too; a select, not a branch, so that loops over pairs vectorise
+        let ln_c = if e == 0.0 { 0.0 } else { *ln_c };
         grad[0] = [p.f * (p.dn + p.n * ln_c) * e, 0.0];
         [p.n * e, 0.0]
     }
