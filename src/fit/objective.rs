@@ -73,6 +73,18 @@ impl<M: FitModel> Objective<'_, M> {
         self.scan.as_ref().unwrap_or(&self.problem)
     }
 
+    /// The same fixed values on another problem, searched whole.
+    pub fn on<'b>(&self, problem: Problem<'b, M>) -> Objective<'b, M> {
+        Objective {
+            problem,
+            scan: None,
+            rho_d: self.rho_d.clone(),
+            rho_s: self.rho_s.clone(),
+            mix_fixed: self.mix_fixed.clone(),
+            evaluations: AtomicU64::new(0),
+        }
+    }
+
     /// The best linear part at `shapes` on the full table.
     pub fn linear(&self, shapes: &[Vec<f64>]) -> Solution {
         self.evaluations.fetch_add(1, Ordering::Relaxed);

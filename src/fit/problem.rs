@@ -476,11 +476,22 @@ impl<'a, M: FitModel> Problem<'a, M> {
     /// Gram sums are used (it is searched, never polished).
     pub fn with_targets(&self, y: Vec<Vec<f64>>, w: Vec<Vec<f64>>) -> Problem<'a, M> {
         let mut out = Problem {
+            samples: self.samples,
+            opts: self.opts.clone(),
+            lobes: self.lobes,
+            mix: self.mix,
+            geo: self.geo.clone(),
+            b0: self.b0.clone(),
             y,
+            wt: self.wt.clone(),
+            cos_i: self.cos_i.clone(),
             w,
+            floor: self.floor,
+            bucket_start: self.bucket_start.clone(),
+            #[cfg(test)]
+            order: self.order.clone(),
             static_part: Vec::new(),
             tail: Tail::default(),
-            ..self.clone()
         };
         out.static_part = out.diffuse_sums();
         out

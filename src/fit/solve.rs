@@ -542,8 +542,13 @@ impl<M: FitModel> Search<'_, '_, M> {
     fn relinearised(&self, mut best: Polished) -> Result<(Polished, u64)> {
         let mut iterations = 0;
         for _ in 0..RELINEARISE_ROUNDS {
-            let surrogate = linearised_at(&self.obj.problem, self.config.metric, &best.x);
-            let sobj = objective(surrogate, self.space, self.config)?;
+            // the search of a large table runs on its subsample: only that
+            // is linearised (the same rows and weights as a subsample of the
+            // whole table linearised)
+            let base = self.obj.search_problem();
+            let sobj = self
+                .obj
+                .on(linearised_at(base, self.config.metric, &best.x));
             let found = search(&sobj, self.space, self.settings, self.trace)?;
             iterations += found.iterations;
             let before = best.x.sse;
@@ -562,9 +567,12 @@ impl<M: FitModel> Search<'_, '_, M> {
                 self.trace.push(p.x.sse);
                 best = p;
             }
-            self.obj
-                .evaluations
-                .fetch_add(sobj.evaluations.load(Ordering::Relaxed), Ordering::Relaxed);
+            // (passes over a subsample are not passes over the table)
+            if self.obj.scan.is_none() {
+                self.obj
+                    .evaluations
+                    .fetch_add(sobj.evaluations.load(Ordering::Relaxed), Ordering::Relaxed);
+            }
             if best.x.sse >= before * (1.0 - 1e-12) {
                 break;
             }
