@@ -4,7 +4,11 @@
 //! ```sh
 //! cargo run --release --example error_vs_time            # N up to 10⁶
 //! cargo run --release --example error_vs_time -- 100000  # N up to 10⁵
+//! cargo run --release --example error_vs_time -- 1000000 lambert,phong,cook-torrance
 //! ```
+//!
+//! A second argument picks the models (comma-separated; Lambert, the
+//! baseline of the "× Lambert" column, is always fitted).
 //!
 //! The data are RGB Cook–Torrance samples (uniform in solid angle, 1 %
 //! multiplicative noise, seed 1), so Lambert and Phong show what a wrong model
@@ -28,6 +32,14 @@ fn main() {
         .nth(1)
         .and_then(|s| s.parse().ok())
         .unwrap_or(1_000_000);
+    let picked: Option<Vec<ModelKind>> = std::env::args().nth(2).map(|list| {
+        list.split(',')
+            .map(|m| ModelKind::parse(m).expect("a model name"))
+            .collect()
+    });
+    let wanted = |m: ModelKind| {
+        m == ModelKind::Lambert || picked.as_ref().is_none_or(|p| p.contains(&m))
+    };
     let truth = Material::from_args(
         "cook-torrance",
         "rho_d=0.1:0.2:0.35,rho_s=0.5,m=0.15,f0=0.05",
@@ -50,7 +62,7 @@ fn main() {
         )
         .expect("synthetic table");
         let mut baseline = None;
-        for model in ModelKind::ALL {
+        for model in ModelKind::ALL.into_iter().filter(|&m| wanted(m)) {
             let solvers: &[SolverKind] = if model == ModelKind::Lambert {
                 &[SolverKind::Brent]
             } else {

@@ -583,7 +583,7 @@ pub(crate) fn polish<M: FitModel>(
             &mut acc,
             &mut lambda,
         ) {
-            Step::Improved => passes += 1,
+            Step::Improved { passes: n } => passes += n,
             Step::Done { passes: n } => {
                 passes += n;
                 converged = true;
@@ -609,8 +609,9 @@ pub(crate) fn polish<M: FitModel>(
 }
 
 enum Step {
-    /// A step was taken and the fixed point is not reached yet.
-    Improved,
+    /// A step was taken (after `passes` passes, the rejected trials
+    /// included) and the fixed point is not reached yet.
+    Improved { passes: u64 },
     /// The fixed point is reached (after `passes` extra passes).
     Done { passes: u64 },
 }
@@ -686,7 +687,7 @@ fn step<M: FitModel>(
             *acc = an;
             *lambda = (*lambda / 10.0).max(1e-12);
             return if rel > 1e-12 && moved > 1e-11 {
-                Step::Improved
+                Step::Improved { passes: extra }
             } else {
                 Step::Done { passes: extra - 1 }
             };

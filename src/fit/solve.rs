@@ -499,7 +499,12 @@ fn polish_best<M: FitModel>(
             .map(|x| on(pr, x))
             .min_by(|a, b| a.x.sse.total_cmp(&b.x.sse))
     };
-    let beats = |p: &Polished, q: Option<&Polished>| q.is_none_or(|q| p.x.sse < q.x.sse);
+    // a start that ends in the incumbent's basin on the subsample matches
+    // its error there to rounding; only a clear gain is worth the passes
+    // over the whole table
+    let beats = |p: &Polished, q: Option<&Polished>| {
+        q.is_none_or(|q| p.x.sse < q.x.sse * (1.0 - CLEAR_GAIN))
+    };
     let screened = match &obj.scan {
         Some(sub) if starts.len() > 1 || incumbent.is_some() => {
             let best = best_of(sub, starts)?;
@@ -514,6 +519,11 @@ fn polish_best<M: FitModel>(
     };
     best_of(&obj.problem, screened).filter(|p| beats(p, incumbent))
 }
+
+/// The relative gain over an incumbent below which a polished start is
+/// taken to have found the incumbent's own minimum (far below the 10⁻⁶ to
+/// which the fits are held to the global optimum).
+const CLEAR_GAIN: f64 = 1e-9;
 
 /// Rounds of the search re-linearised at the polished model (`log`).
 const RELINEARISE_ROUNDS: usize = 3;
