@@ -13,7 +13,7 @@ noise=${2:-0.02}
 peer=../shared/bench
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-cargo build --release --quiet
+cargo build --release --quiet --bin brdfkit --examples
 bin=target/release/brdfkit
 python3 "$peer/gen_phong_samples.py" --n "$n" --rho-d 0.3 --rho-s 0.5 --f 50 --noise "$noise" \
   --seed 12345 --out "$tmp/p.csv" >/dev/null
