@@ -37,9 +37,8 @@ fn main() {
             .map(|m| ModelKind::parse(m).expect("a model name"))
             .collect()
     });
-    let wanted = |m: ModelKind| {
-        m == ModelKind::Lambert || picked.as_ref().is_none_or(|p| p.contains(&m))
-    };
+    let wanted =
+        |m: ModelKind| m == ModelKind::Lambert || picked.as_ref().is_none_or(|p| p.contains(&m));
     let truth = Material::from_args(
         "cook-torrance",
         "rho_d=0.1:0.2:0.35,rho_s=0.5,m=0.15,f0=0.05",
