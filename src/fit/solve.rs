@@ -676,7 +676,7 @@ fn params_free(free: &Free) -> usize {
 /// The searched coordinates: every shape parameter of every lobe that is
 /// not fixed (a fixed value applies to the first lobe), over the table's
 /// search range or the configuration's.
-fn shape_space<M: FitModel>(config: &FitConfig, lobes: usize) -> Result<ShapeSpace> {
+pub(crate) fn shape_space<M: FitModel>(config: &FitConfig, lobes: usize) -> Result<ShapeSpace> {
     let specs = shape_specs(M::PARAMS);
     let mut axes = Vec::new();
     let mut base = vec![vec![0.0; specs.len()]; lobes];
