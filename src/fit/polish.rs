@@ -191,10 +191,11 @@ const LANES: usize = 4;
 /// The sums of one pass over samples `range` (with the covariance pass's
 /// when `COV`), with the block size `QN` ≥ the number of non-zeros,
 /// arranged for the compiler's vectoriser: per stage of [`STAGE`] rows,
-/// first every lobe's parts and gradients, then per channel the residuals
-/// and the sums in [`LANES`] independent lanes (the innermost loops run over
-/// the lanes, with selects instead of branches). Rows of weight 0
-/// contribute nothing.
+/// first every lobe's parts and gradients ([`Stage::fill`]), then per
+/// channel the residuals and the sums in [`LANES`] independent lanes
+/// ([`group_rows`], [`LaneSums::add`]: the innermost loops run over the
+/// lanes, with selects instead of branches). Rows of weight 0 contribute
+/// nothing.
 #[inline(always)]
 fn accumulate_lanes<M: FitModel, const QN: usize, const COV: bool>(
     pr: &Problem<'_, M>,
@@ -209,55 +210,16 @@ fn accumulate_lanes<M: FitModel, const QN: usize, const COV: bool>(
         axes: free.space.axes.len(),
         mix: pr.mix,
     };
-    let q = lay.block();
-    debug_assert!(q <= QN);
-    let nl = lay.lobes;
-    let mut blk = vec![[[[0.0f64; LANES]; QN]; QN]; lay.nc];
-    let mut rhs = vec![[[0.0f64; LANES]; QN]; lay.nc];
-    let mut sse = [0.0f64; LANES];
-    let ncov = if COV { lay.nc } else { 0 };
-    let mut ba = vec![[[[0.0f64; LANES]; QN]; QN]; ncov];
-    let mut bb = vec![[[[0.0f64; LANES]; QN]; QN]; ncov];
-    let mut reg = [[0.0f64; LANES]; 6];
-    // [lobe][row] parts, [lobe][shape parameter][row] derivatives
-    let mut pa = [[0.0f64; STAGE]; MAX_LOBES];
-    let mut pb = [[0.0f64; STAGE]; MAX_LOBES];
-    let mut ga = [[[0.0f64; STAGE]; 3]; MAX_LOBES];
-    let mut gb = [[[0.0f64; STAGE]; 3]; MAX_LOBES];
+    debug_assert!(lay.block() <= QN);
+    let mut sums = vec![LaneSums::<QN>::new(); lay.nc];
+    let mut moments = Moments::default();
+    let mut stage = Stage::new();
     let reachable_end = pr.reachable_end();
-    let mut s = range.start;
-    while s < range.end {
-        let e = (s + STAGE).min(range.end);
-        let len = e - s;
-        let lobe_end = reachable_end.clamp(s, e) - s;
-        for l in 0..nl {
-            let shape = &x.shape[l];
-            for i in 0..lobe_end {
-                let mut g = [[0.0f64; 2]; 3];
-                let [a, b] = M::lobe_grad(&pr.opts, &pr.geo[s + i], shape, &mut g);
-                pa[l][i] = a;
-                pb[l][i] = b;
-                for j in 0..3 {
-                    ga[l][j][i] = g[j][0];
-                    gb[l][j][i] = g[j][1];
-                }
-            }
-            // (up to the stage's last whole group of lanes)
-            for i in lobe_end..len.next_multiple_of(LANES) {
-                pa[l][i] = 0.0;
-                pb[l][i] = 0.0;
-                for j in 0..3 {
-                    ga[l][j][i] = 0.0;
-                    gb[l][j][i] = 0.0;
-                }
-            }
-        }
-        for c in 0..lay.nc {
-            let t = x.mix[c];
-            let (rd, rs) = (x.rho_d[c], &x.rho_s);
-            let (bl, rh) = (&mut blk[c], &mut rhs[c]);
-            let mut i0 = 0;
-            while i0 < len {
+    for s in range.clone().step_by(STAGE) {
+        let len = STAGE.min(range.end - s);
+        stage.fill(pr, x, s, len, reachable_end.clamp(s, s + len) - s);
+        for (c, sum) in sums.iter_mut().enumerate() {
+            for i0 in (0..len).step_by(LANES) {
                 // the last group of a range may be partial: its missing
                 // lanes get weight 0
                 let rows = s + i0..s + (i0 + LANES).min(len);
@@ -269,105 +231,230 @@ fn accumulate_lanes<M: FitModel, const QN: usize, const COV: bool>(
                 } else {
                     lanes_of(&pr.cos_i, rows, 1.0)
                 };
-                let mut jv = [[0.0f64; LANES]; QN];
-                let mut r = [0.0f64; LANES];
-                for lane in 0..LANES {
-                    r[lane] = rd * b0[lane];
-                    jv[0][lane] = b0[lane];
-                }
-                let mut dmix = [0.0f64; LANES];
-                for l in 0..nl {
-                    for lane in 0..LANES {
-                        let i = i0 + lane;
-                        let v = pa[l][i] + t * pb[l][i];
-                        r[lane] += rs[l][c] * v;
-                        jv[1 + l][lane] = v;
-                        dmix[lane] += rs[l][c] * pb[l][i];
-                    }
-                }
-                for (ai, ax) in free.space.axes.iter().enumerate() {
-                    let sc = rs[ax.lobe][c];
-                    for lane in 0..LANES {
-                        let i = i0 + lane;
-                        jv[1 + nl + ai][lane] =
-                            sc * (ga[ax.lobe][ax.j][i] + t * gb[ax.lobe][ax.j][i]);
-                    }
-                }
-                if lay.mix {
-                    jv[q - 1] = dmix;
-                }
+                let (r, jv) = group_rows::<QN>(&lay, free, x, c, &stage, i0, &b0);
                 let (res, dres) = residuals(metric, &r, &y, &ci, pr.floor);
-                for lane in 0..LANES {
-                    // rows of weight 0 are left out whatever their values
-                    // (selected away, not multiplied by 0: an infinite
-                    // lobe value there must not turn the sums into NaN)
-                    let keep = w[lane] != 0.0;
-                    let rl = if keep { res[lane] } else { 0.0 };
-                    let dl = if keep { dres[lane] } else { 0.0 };
-                    let rv = if keep { r[lane] } else { 0.0 };
-                    sse[lane] += w[lane] * rl * rl;
-                    for a in 0..QN {
-                        jv[a][lane] = if keep { jv[a][lane] * dl } else { 0.0 };
-                    }
-                    for a in 0..QN {
-                        let wj = w[lane] * jv[a][lane];
-                        rh[a][lane] += wj * rl;
-                        for b in a..QN {
-                            bl[a][b][lane] += wj * jv[b][lane];
-                        }
-                    }
-                    if COV {
-                        let (d2, r2) = (dl * dl, rv * rv);
-                        // additive noise: ε = m/d; multiplicative: ε = m/(d R)
-                        let on = d2 > 0.0;
-                        let pos = on && r2 > 0.0;
-                        let ea = if on { rl * rl / d2 } else { 0.0 };
-                        let wl = w[lane];
-                        reg[0][lane] += if on { wl } else { 0.0 };
-                        reg[1][lane] += wl * ea;
-                        reg[2][lane] += if pos { wl } else { 0.0 };
-                        reg[3][lane] += if pos { wl * ea / r2 } else { 0.0 };
-                        // only compares the two noise models' likelihoods:
-                        // the vectorisable ln (≈2e-16) is more than enough
-                        reg[4][lane] += if pos {
-                            wl * crate::fastmath::ln(r2)
-                        } else {
-                            0.0
-                        };
-                        reg[5][lane] += if on && !pos { wl * ea } else { 0.0 };
-                        let sa = wl * wl * d2;
-                        let sb = sa * r2;
-                        for a in 0..QN {
-                            for b in a..QN {
-                                let jj = jv[a][lane] * jv[b][lane];
-                                ba[c][a][b][lane] += sa * jj;
-                                bb[c][a][b][lane] += sb * jj;
-                            }
-                        }
-                    }
-                }
-                i0 += LANES;
+                sum.add::<COV>(&mut moments, &w, &res, &dres, &r, jv);
             }
         }
-        s = e;
     }
+    finish_lanes::<QN, COV>(&lay, &sums, &moments)
+}
+
+/// One stage's lobe values: the parts A, B per [lobe][row] and their
+/// derivatives in each shape coordinate per [lobe][coordinate][row].
+struct Stage {
+    a: [[f64; STAGE]; MAX_LOBES],
+    b: [[f64; STAGE]; MAX_LOBES],
+    da: [[[f64; STAGE]; 3]; MAX_LOBES],
+    db: [[[f64; STAGE]; 3]; MAX_LOBES],
+}
+
+impl Stage {
+    fn new() -> Self {
+        Stage {
+            a: [[0.0; STAGE]; MAX_LOBES],
+            b: [[0.0; STAGE]; MAX_LOBES],
+            da: [[[0.0; STAGE]; 3]; MAX_LOBES],
+            db: [[[0.0; STAGE]; 3]; MAX_LOBES],
+        }
+    }
+
+    /// Every lobe's parts and gradients at the `len` rows from `s`, through
+    /// the model's own [`FitModel::lobe_grad`]; 0 from row `lobe_end` on
+    /// (where no lobe reaches) up to the stage's last whole group of lanes.
+    #[inline(always)]
+    fn fill<M: FitModel>(
+        &mut self,
+        pr: &Problem<'_, M>,
+        x: &Solution,
+        s: usize,
+        len: usize,
+        lobe_end: usize,
+    ) {
+        for l in 0..pr.lobes {
+            let shape = &x.shape[l];
+            for i in 0..lobe_end {
+                let mut g = [[0.0f64; 2]; 3];
+                let [a, b] = M::lobe_grad(&pr.opts, &pr.geo[s + i], shape, &mut g);
+                self.a[l][i] = a;
+                self.b[l][i] = b;
+                for j in 0..3 {
+                    self.da[l][j][i] = g[j][0];
+                    self.db[l][j][i] = g[j][1];
+                }
+            }
+            for i in lobe_end..len.next_multiple_of(LANES) {
+                self.a[l][i] = 0.0;
+                self.b[l][i] = 0.0;
+                for j in 0..3 {
+                    self.da[l][j][i] = 0.0;
+                    self.db[l][j][i] = 0.0;
+                }
+            }
+        }
+    }
+}
+
+/// The model values R and the Jacobian rows (before the metric's
+/// derivative) of channel `c` at the group of lanes from stage row `i0`:
+/// entries ρd, each lobe's ρs, the shape axes, the mix.
+#[inline(always)]
+fn group_rows<const QN: usize>(
+    lay: &Layout,
+    free: &Free,
+    x: &Solution,
+    c: usize,
+    st: &Stage,
+    i0: usize,
+    b0: &[f64; LANES],
+) -> ([f64; LANES], [[f64; LANES]; QN]) {
+    let (t, rs) = (x.mix[c], &x.rho_s);
+    let mut jv = [[0.0f64; LANES]; QN];
+    let mut r = [0.0f64; LANES];
+    for lane in 0..LANES {
+        r[lane] = x.rho_d[c] * b0[lane];
+        jv[0][lane] = b0[lane];
+    }
+    let mut dmix = [0.0f64; LANES];
+    for l in 0..lay.lobes {
+        for lane in 0..LANES {
+            let i = i0 + lane;
+            let v = st.a[l][i] + t * st.b[l][i];
+            r[lane] += rs[l][c] * v;
+            jv[1 + l][lane] = v;
+            dmix[lane] += rs[l][c] * st.b[l][i];
+        }
+    }
+    for (ai, ax) in free.space.axes.iter().enumerate() {
+        let sc = rs[ax.lobe][c];
+        for lane in 0..LANES {
+            let i = i0 + lane;
+            jv[1 + lay.lobes + ai][lane] =
+                sc * (st.da[ax.lobe][ax.j][i] + t * st.db[ax.lobe][ax.j][i]);
+        }
+    }
+    if lay.mix {
+        jv[lay.block() - 1] = dmix;
+    }
+    (r, jv)
+}
+
+/// One channel's per-lane sums: the upper triangles of JᵀWJ and of the
+/// covariance pass's Bₐ, B_b (see [`CovSums`]), and JᵀWr.
+#[derive(Clone)]
+struct LaneSums<const QN: usize> {
+    jtj: [[[f64; LANES]; QN]; QN],
+    jtr: [[f64; LANES]; QN],
+    ba: [[[f64; LANES]; QN]; QN],
+    bb: [[[f64; LANES]; QN]; QN],
+}
+
+/// The per-lane sums shared by the channels: Σ w m² and the covariance
+/// pass's noise-model moments (see [`CovSums::reg`]).
+#[derive(Default)]
+struct Moments {
+    sse: [f64; LANES],
+    reg: [[f64; LANES]; 6],
+}
+
+impl<const QN: usize> LaneSums<QN> {
+    fn new() -> Self {
+        LaneSums {
+            jtj: [[[0.0; LANES]; QN]; QN],
+            jtr: [[0.0; LANES]; QN],
+            ba: [[[0.0; LANES]; QN]; QN],
+            bb: [[[0.0; LANES]; QN]; QN],
+        }
+    }
+
+    /// Adds one group of lanes: weights `w`, the metric's residuals `res`
+    /// and derivatives `dres` at the model values `r`, Jacobian rows `jv`.
+    #[inline(always)]
+    fn add<const COV: bool>(
+        &mut self,
+        mo: &mut Moments,
+        w: &[f64; LANES],
+        res: &[f64; LANES],
+        dres: &[f64; LANES],
+        r: &[f64; LANES],
+        mut jv: [[f64; LANES]; QN],
+    ) {
+        for lane in 0..LANES {
+            // rows of weight 0 are left out whatever their values
+            // (selected away, not multiplied by 0: an infinite lobe value
+            // there must not turn the sums into NaN)
+            let keep = w[lane] != 0.0;
+            let rl = if keep { res[lane] } else { 0.0 };
+            let dl = if keep { dres[lane] } else { 0.0 };
+            let rv = if keep { r[lane] } else { 0.0 };
+            mo.sse[lane] += w[lane] * rl * rl;
+            for a in 0..QN {
+                jv[a][lane] = if keep { jv[a][lane] * dl } else { 0.0 };
+            }
+            for a in 0..QN {
+                let wj = w[lane] * jv[a][lane];
+                self.jtr[a][lane] += wj * rl;
+                for b in a..QN {
+                    self.jtj[a][b][lane] += wj * jv[b][lane];
+                }
+            }
+            if COV {
+                let (d2, r2) = (dl * dl, rv * rv);
+                // additive noise: ε = m/d; multiplicative: ε = m/(d R)
+                let on = d2 > 0.0;
+                let pos = on && r2 > 0.0;
+                let ea = if on { rl * rl / d2 } else { 0.0 };
+                let wl = w[lane];
+                mo.reg[0][lane] += if on { wl } else { 0.0 };
+                mo.reg[1][lane] += wl * ea;
+                mo.reg[2][lane] += if pos { wl } else { 0.0 };
+                mo.reg[3][lane] += if pos { wl * ea / r2 } else { 0.0 };
+                // only compares the two noise models' likelihoods: the
+                // vectorisable ln (≈2e-16) is more than enough
+                mo.reg[4][lane] += if pos {
+                    wl * crate::fastmath::ln(r2)
+                } else {
+                    0.0
+                };
+                mo.reg[5][lane] += if on && !pos { wl * ea } else { 0.0 };
+                let sa = wl * wl * d2;
+                let sb = sa * r2;
+                for a in 0..QN {
+                    for b in a..QN {
+                        let jj = jv[a][lane] * jv[b][lane];
+                        self.ba[a][b][lane] += sa * jj;
+                        self.bb[a][b][lane] += sb * jj;
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// The lanes summed and the channels' blocks placed in the parameter
+/// layout.
+fn finish_lanes<const QN: usize, const COV: bool>(
+    lay: &Layout,
+    sums: &[LaneSums<QN>],
+    mo: &Moments,
+) -> Acc {
     let lane_sum = |v: &[f64; LANES]| v.iter().sum::<f64>();
-    let matrices = |m: &[[[[f64; LANES]; QN]; QN]]| -> Vec<[[f64; QN]; QN]> {
-        m.iter()
-            .map(|b| std::array::from_fn(|i| std::array::from_fn(|j| lane_sum(&b[i][j]))))
-            .collect()
+    let matrix = |m: &[[[f64; LANES]; QN]; QN]| -> [[f64; QN]; QN] {
+        std::array::from_fn(|i| std::array::from_fn(|j| lane_sum(&m[i][j])))
     };
-    let rhs: Vec<[f64; QN]> = rhs
+    let blocks: Vec<[[f64; QN]; QN]> = sums.iter().map(|s| matrix(&s.jtj)).collect();
+    let rhs: Vec<[f64; QN]> = sums
         .iter()
-        .map(|r| std::array::from_fn(|a| lane_sum(&r[a])))
+        .map(|s| std::array::from_fn(|a| lane_sum(&s.jtr[a])))
         .collect();
-    let (ba, bb) = (matrices(&ba), matrices(&bb));
+    let ba: Vec<[[f64; QN]; QN]> = sums.iter().map(|s| matrix(&s.ba)).collect();
+    let bb: Vec<[[f64; QN]; QN]> = sums.iter().map(|s| matrix(&s.bb)).collect();
     let cov = COV.then(|| CovBlocks {
         ba: &ba,
         bb: &bb,
-        reg: std::array::from_fn(|i| lane_sum(&reg[i])),
+        reg: std::array::from_fn(|i| lane_sum(&mo.reg[i])),
     });
-    assemble_acc::<QN>(&lay, &matrices(&blk), &rhs, lane_sum(&sse), cov)
+    assemble_acc::<QN>(lay, &blocks, &rhs, lane_sum(&mo.sse), cov)
 }
 
 /// `v[rows]` as one group of lanes, padded with `pad` (a whole group is a
