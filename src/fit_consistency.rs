@@ -437,3 +437,68 @@ mod problem_sums {
         assert!(bucket_floor(1) < 1e-14 && bucket_floor(BUCKETS) > 1e5);
     }
 }
+
+/// The polish's pass sums (`src/fit/polish.rs`), held to the models here so
+/// that `src/fit/` names none.
+#[cfg(test)]
+mod polish_sums {
+    use crate::fit::metric::Metric;
+    use crate::fit::polish::{accumulate_all, Free};
+    use crate::fit::problem::{Problem, Solution};
+    use crate::fit::synth::{synthesize, SynthConfig};
+    use crate::fit::FitConfig;
+    use crate::models::phong::PhongOptions;
+    use crate::models::{Lobe, Material, Norm, Phong};
+
+    /// A row of weight 0 is left out whatever its values: with a lobe value
+    /// there that overflows to ∞, every sum of a pass (and of the
+    /// covariance pass) is finite and equal, bit for bit, to the sums with
+    /// that row's lobe finite.
+    #[test]
+    fn rows_of_weight_zero_cannot_poison_the_sums() {
+        let truth = Material::from_args("phong", "rho_d=0.2,rho_s=0.6,f=30").unwrap();
+        let config = SynthConfig {
+            samples: 5000,
+            seed: 3,
+            ..Default::default()
+        };
+        let s = synthesize(&truth, &config).unwrap();
+        let opts = PhongOptions {
+            lobe: Lobe::Mirror,
+            norm: Norm::Energy,
+        };
+        let mut good = Problem::<Phong>::new(&s, Metric::L2, opts, 1);
+        // the first row is the sharpest, so every pass visits it
+        good.wt[0] = 0.0;
+        let mut bad = good.clone();
+        bad.geo[0] = 800.0; // ln cos α: c^f = e^24000 = ∞
+        let space = crate::fit::solve::shape_space::<Phong>(&FitConfig::default(), 1).unwrap();
+        let free = Free {
+            rho_d: vec![true],
+            rho_s: vec![vec![true]],
+            space,
+            mix: false,
+        };
+        let x = Solution {
+            rho_d: vec![0.2],
+            rho_s: vec![vec![0.6]],
+            shape: vec![vec![30.0]],
+            mix: vec![0.0],
+            sse: 0.0,
+        };
+        for cov in [false, true] {
+            let a = accumulate_all(&good, Metric::L2, &x, &free, cov);
+            let b = accumulate_all(&bad, Metric::L2, &x, &free, cov);
+            assert!(b.sse.is_finite() && b.jtj.iter().all(|v| v.is_finite()));
+            assert_eq!(a.sse.to_bits(), b.sse.to_bits());
+            assert_eq!(a.jtj, b.jtj);
+            assert_eq!(a.jtr, b.jtr);
+            if cov {
+                let (sa, sb) = (a.cov.unwrap(), b.cov.unwrap());
+                assert_eq!(sa.ba, sb.ba);
+                assert_eq!(sa.bb, sb.bb);
+                assert_eq!(sa.reg, sb.reg);
+            }
+        }
+    }
+}

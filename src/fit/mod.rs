@@ -24,7 +24,7 @@ mod assemble;
 pub mod linear;
 pub mod metric;
 mod objective;
-mod polish;
+pub(crate) mod polish;
 pub(crate) mod problem;
 pub mod report;
 mod search;

@@ -76,12 +76,13 @@ impl Layout {
     }
 }
 
-struct Acc {
-    jtj: DMatrix<f64>,
-    jtr: DVector<f64>,
-    sse: f64,
+/// The sums of one pass: JᵀWJ, JᵀWr, Σ w m² and the covariance sums.
+pub(crate) struct Acc {
+    pub jtj: DMatrix<f64>,
+    pub jtr: DVector<f64>,
+    pub sse: f64,
     /// The sums of the covariance pass, when asked for.
-    cov: Option<CovSums>,
+    pub cov: Option<CovSums>,
 }
 
 /// The sums from which the covariance is estimated under the noise model
@@ -89,17 +90,17 @@ struct Acc {
 /// residuals: with d = ∂m/∂R the metric residual's derivative, Var(m) ≈
 /// d²(a + b R²), and the meat of the sandwich is a·Bₐ + b·B_b.
 #[derive(Clone)]
-struct CovSums {
+pub(crate) struct CovSums {
     /// Σ w² d² J Jᵀ.
-    ba: DMatrix<f64>,
+    pub ba: DMatrix<f64>,
     /// Σ w² d² R² J Jᵀ.
-    bb: DMatrix<f64>,
+    pub bb: DMatrix<f64>,
     /// Σ w, Σ w m²/d², and over the samples with R > 0: Σ w, Σ w m²/(d²R²),
     /// Σ w ln R² — the moments of the additive and the multiplicative noise
     /// model and the term that compares their likelihoods — and Σ w m²/d²
     /// over the samples with R = 0 (which rule out multiplicative noise when
     /// it is not 0).
-    reg: [f64; 6],
+    pub reg: [f64; 6],
 }
 
 fn accumulate<M: FitModel>(
@@ -501,7 +502,9 @@ fn residuals(
     (res, dres)
 }
 
-fn accumulate_all<M: FitModel>(
+/// The sums of one pass over the whole problem at `x` (with the
+/// covariance pass's when `cov`).
+pub(crate) fn accumulate_all<M: FitModel>(
     pr: &Problem<'_, M>,
     metric: Metric,
     x: &Solution,
@@ -944,66 +947,5 @@ impl Index {
     }
     pub fn mix(&self) -> usize {
         self.nc * (1 + self.lobes) + self.axes
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::fit::synth::{synthesize, SynthConfig};
-    use crate::fit::FitConfig;
-    use crate::models::phong::PhongOptions;
-    use crate::models::{Lobe, Material, Norm, Phong};
-
-    /// A row of weight 0 is left out whatever its values: with a lobe value
-    /// there that overflows to ∞, every sum of a pass (and of the
-    /// covariance pass) is finite and equal, bit for bit, to the sums with
-    /// that row's lobe finite.
-    #[test]
-    fn rows_of_weight_zero_cannot_poison_the_sums() {
-        let truth = Material::from_args("phong", "rho_d=0.2,rho_s=0.6,f=30").unwrap();
-        let config = SynthConfig {
-            samples: 5000,
-            seed: 3,
-            ..Default::default()
-        };
-        let s = synthesize(&truth, &config).unwrap();
-        let opts = PhongOptions {
-            lobe: Lobe::Mirror,
-            norm: Norm::Energy,
-        };
-        let mut good = Problem::<Phong>::new(&s, Metric::L2, opts, 1);
-        // the first row is the sharpest, so every pass visits it
-        good.wt[0] = 0.0;
-        let mut bad = good.clone();
-        bad.geo[0] = 800.0; // ln cos α: c^f = e^24000 = ∞
-        let space = crate::fit::solve::shape_space::<Phong>(&FitConfig::default(), 1).unwrap();
-        let free = Free {
-            rho_d: vec![true],
-            rho_s: vec![vec![true]],
-            space,
-            mix: false,
-        };
-        let x = Solution {
-            rho_d: vec![0.2],
-            rho_s: vec![vec![0.6]],
-            shape: vec![vec![30.0]],
-            mix: vec![0.0],
-            sse: 0.0,
-        };
-        for cov in [false, true] {
-            let a = accumulate_all(&good, Metric::L2, &x, &free, cov);
-            let b = accumulate_all(&bad, Metric::L2, &x, &free, cov);
-            assert!(b.sse.is_finite() && b.jtj.iter().all(|v| v.is_finite()));
-            assert_eq!(a.sse.to_bits(), b.sse.to_bits());
-            assert_eq!(a.jtj, b.jtj);
-            assert_eq!(a.jtr, b.jtr);
-            if cov {
-                let (sa, sb) = (a.cov.unwrap(), b.cov.unwrap());
-                assert_eq!(sa.ba, sb.ba);
-                assert_eq!(sa.bb, sb.bb);
-                assert_eq!(sa.reg, sb.reg);
-            }
-        }
     }
 }

@@ -296,29 +296,22 @@ impl<'a, M: FitModel> Problem<'a, M> {
                 crate::par::map_collect(n, |i| weights[order[i]] * s)
             }
         };
-        let Sorted {
-            geo,
-            order,
-            bucket_start,
-        } = sorted;
-        #[cfg(not(test))]
-        drop(order);
         let w = metric_weights(metric, &wt, &cos_i, &y, floor);
         let mut pr = Problem {
             samples,
             mix: M::HAS_LOBE && M::mixes(&opts),
             opts,
             lobes,
-            geo,
+            geo: sorted.geo,
             b0,
             y,
             wt,
             cos_i,
             w,
             floor,
-            bucket_start,
+            bucket_start: sorted.bucket_start,
             #[cfg(test)]
-            order,
+            order: sorted.order,
             static_part: Vec::new(),
             tail: Tail::default(),
         };
