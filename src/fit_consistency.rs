@@ -436,6 +436,44 @@ mod problem_sums {
         // the span: the first floor below 1e-14, the last above 1e5
         assert!(bucket_floor(1) < 1e-14 && bucket_floor(BUCKETS) > 1e5);
     }
+
+    /// The lobe support (weighted samples at ≥ 10⁻³ of the lobe's peak)
+    /// against a count over every active sample, from a lobe so sharp that
+    /// a few samples hold it to one wide enough that the count saturates.
+    #[test]
+    fn lobe_support_equals_a_plain_count() {
+        let s = table("phong", "rho_d=0.2,rho_s=0.6,f=300", 40_000);
+        // every third sample unweighted: they must not count
+        let idx: Vec<usize> = (0..s.len()).collect();
+        let scale: Vec<f64> = idx
+            .iter()
+            .map(|k| if k % 3 == 0 { 0.0 } else { 1.0 })
+            .collect();
+        let s = s.select_weighted(&idx, &scale);
+        let pr = mirror_phong_problem(&s);
+        let mut seen_small = false;
+        for f in [1.0, 100.0, 1e4, 1e5, 1e6, 1e7] {
+            let x = Solution {
+                rho_d: vec![0.2],
+                rho_s: vec![vec![0.6]],
+                shape: vec![vec![f]],
+                mix: vec![0.0],
+                sse: 0.0,
+            };
+            let end = pr.active_end(&[&[f]]);
+            let p = Phong::prepare(&pr.opts, &[f]);
+            let a: Vec<f64> = (0..end)
+                .map(|k| <Phong as FitModel>::lobe(&pr.opts, &pr.geo[k], &p)[0].abs())
+                .collect();
+            let peak = a.iter().fold(0.0f64, |m, &v| m.max(v));
+            let count = (0..end)
+                .filter(|&k| pr.wt[k] > 0.0 && a[k] >= 1e-3 * peak)
+                .count();
+            seen_small |= count < SUPPORT_CAP;
+            assert_eq!(pr.lobe_support(&x), vec![count.min(SUPPORT_CAP)], "f = {f}");
+        }
+        assert!(seen_small, "no case counted fewer than the cap");
+    }
 }
 
 /// The polish's pass sums (`src/fit/polish.rs`), held to the models here so

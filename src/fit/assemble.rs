@@ -22,7 +22,8 @@ pub(crate) struct Fitted<'a, M: FitModel> {
     pub mix_fixed: Option<&'a [f64]>,
     /// JᵀWJ of the final point (the polish's layout).
     pub jtj: &'a nalgebra::DMatrix<f64>,
-    /// Per lobe, the samples where the lobe is above 10⁻³ of its peak.
+    /// Per lobe, the samples where the lobe is above 10⁻³ of its peak
+    /// (counted up to `SUPPORT_CAP`).
     pub support: Vec<usize>,
 }
 

@@ -757,23 +757,34 @@ impl<'a, M: FitModel> Problem<'a, M> {
     }
 
     /// For each lobe, the number of samples with weight > 0 where its part A
-    /// is at least 10⁻³ of its largest value: the samples that carry
-    /// information about its shape.
+    /// is at least 10⁻³ of its largest value (counted up to
+    /// [`SUPPORT_CAP`]): the samples that carry information about its shape.
+    /// One parallel pass in chunks, each keeping its lobes' peaks and their
+    /// largest values, so no column of lobe values is held.
     pub(crate) fn lobe_support(&self, x: &Solution) -> Vec<usize> {
         let prepared = x.prepared::<M>(&self.opts);
         let active = self.active_end(&x.shape_refs());
-        let parts = self.lobe_parts(&prepared, 0..active);
+        let part = |range: std::ops::Range<usize>| -> Vec<Largest> {
+            let parts = self.lobe_parts(&prepared, range.clone());
+            (0..self.lobes)
+                .map(|l| {
+                    let mut top = Largest::default();
+                    for (a, k) in parts[2 * l].iter().zip(range.clone()) {
+                        top.add(a.abs(), self.wt[k] > 0.0);
+                    }
+                    top
+                })
+                .collect()
+        };
+        let merge = |a: Vec<Largest>, b: Vec<Largest>| -> Vec<Largest> {
+            if a.is_empty() {
+                return b;
+            }
+            a.into_iter().zip(b).map(|(a, b)| a.merge(&b)).collect()
+        };
+        let tops = crate::par::chunked_reduce(active, 1 << 14, Vec::new, part, merge);
         (0..self.lobes)
-            .map(|l| {
-                let a = &parts[2 * l];
-                let peak = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-                if peak.is_nan() || peak <= 0.0 {
-                    return 0;
-                }
-                (0..active)
-                    .filter(|&k| self.wt[k] > 0.0 && a[k].abs() >= 1e-3 * peak)
-                    .count()
-            })
+            .map(|l| tops.get(l).map_or(0, Largest::support))
             .collect()
     }
 
@@ -814,6 +825,52 @@ impl<'a, M: FitModel> Problem<'a, M> {
             part,
             super::FitErrors::add_sums,
         ))
+    }
+}
+
+/// The most samples [`Problem::lobe_support`] counts: far more than the
+/// parameters of one lobe, which is all its count is compared with.
+pub(crate) const SUPPORT_CAP: usize = 32;
+
+/// A lobe's largest |value| over some samples, and its [`SUPPORT_CAP`]
+/// largest values at samples of weight > 0 (in decreasing order).
+#[derive(Clone, Default)]
+struct Largest {
+    peak: f64,
+    top: Vec<f64>,
+}
+
+impl Largest {
+    fn add(&mut self, a: f64, weighted: bool) {
+        self.peak = self.peak.max(a);
+        if !weighted || a.is_nan() {
+            return;
+        }
+        if self.top.len() == SUPPORT_CAP {
+            if self.top[SUPPORT_CAP - 1] >= a {
+                return;
+            }
+            self.top.pop();
+        }
+        let at = self.top.partition_point(|&t| t >= a);
+        self.top.insert(at, a);
+    }
+
+    fn merge(mut self, other: &Largest) -> Largest {
+        self.peak = self.peak.max(other.peak);
+        for &a in &other.top {
+            self.add(a, true);
+        }
+        self
+    }
+
+    /// Values at least 10⁻³ of the peak (0 for a lobe that is 0 or NaN
+    /// everywhere).
+    fn support(&self) -> usize {
+        if self.peak.is_nan() || self.peak <= 0.0 {
+            return 0;
+        }
+        self.top.iter().filter(|&&a| a >= 1e-3 * self.peak).count()
     }
 }
 
