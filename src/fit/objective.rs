@@ -57,6 +57,10 @@ pub(crate) struct Objective<'a, M: FitModel> {
     pub problem: Problem<'a, M>,
     /// A subsample of `problem` for the search on large tables.
     pub scan: Option<Problem<'a, M>>,
+    /// A larger subsample on which the polish runs before the whole table,
+    /// on the largest tables: its minimum is closer to the table's than the
+    /// search's is, and its passes cost a fraction of a full one.
+    pub refine: Option<Problem<'a, M>>,
     /// Fixed ρd per channel.
     pub rho_d: Vec<Option<f64>>,
     /// Fixed ρs of the first lobe per channel.
@@ -78,6 +82,7 @@ impl<M: FitModel> Objective<'_, M> {
         Objective {
             problem,
             scan: None,
+            refine: None,
             rho_d: self.rho_d.clone(),
             rho_s: self.rho_s.clone(),
             mix_fixed: self.mix_fixed.clone(),

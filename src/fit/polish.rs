@@ -625,13 +625,16 @@ impl Params<'_> {
     }
 }
 
-/// Runs up to `max_iter` Levenberg–Marquardt steps from `x`.
+/// Runs up to `max_iter` Levenberg–Marquardt steps from `x`; with
+/// `covariance`, the standard errors at the end (a pass of its own),
+/// otherwise none.
 pub(crate) fn polish<M: FitModel>(
     pr: &Problem<'_, M>,
     metric: Metric,
     mut x: Solution,
     free: &Free,
     max_iter: usize,
+    covariance: bool,
 ) -> Polished {
     let ps = Params {
         lay: Layout {
@@ -647,6 +650,7 @@ pub(crate) fn polish<M: FitModel>(
     let mut acc = accumulate_all(pr, metric, &x, free, false);
     let mut lambda = 1e-9;
     let mut converged = false;
+    let mut secant = Secant::new(p);
     for _ in 0..max_iter {
         if acc.sse == 0.0 {
             converged = true;
@@ -666,6 +670,12 @@ pub(crate) fn polish<M: FitModel>(
             converged = true;
             break;
         }
+        let before: Vec<f64> = (0..p).map(|i| ps.get(&x, i)).collect();
+        let gradient = acc.jtr.clone();
+        let mut model = Model {
+            acc: &mut acc,
+            secant: &mut secant,
+        };
         match step(
             pr,
             metric,
@@ -673,10 +683,14 @@ pub(crate) fn polish<M: FitModel>(
             &ps,
             &active,
             &mut x,
-            &mut acc,
+            &mut model,
             &mut lambda,
         ) {
-            Step::Improved { passes: n } => passes += n,
+            Step::Improved { passes: n } => {
+                passes += n;
+                let moved = DVector::from_fn(p, |i, _| ps.get(&x, i) - before[i]);
+                secant.update(&moved, &(&acc.jtr - &gradient), &acc.jtj);
+            }
             Step::Done { passes: n } => {
                 passes += n;
                 converged = true;
@@ -684,11 +698,15 @@ pub(crate) fn polish<M: FitModel>(
             }
         }
     }
-    // the covariance pass at the final point, over every sample
-    let final_pass = accumulate_all(pr, metric, &x, free, true);
-    passes += 1;
-    let (std_err, noise) = sandwich(pr, &ps, &x, &final_pass);
-    let jtj = final_pass.jtj.clone();
+    let (std_err, noise, jtj) = if covariance {
+        // the covariance pass at the final point, over every sample
+        let final_pass = accumulate_all(pr, metric, &x, free, true);
+        passes += 1;
+        let (std_err, noise) = sandwich(pr, &ps, &x, &final_pass);
+        (std_err, noise, final_pass.jtj)
+    } else {
+        (vec![None; p], None, acc.jtj.clone())
+    };
     acc.sse = acc.sse.max(0.0);
     x.sse = acc.sse;
     Polished {
@@ -713,8 +731,69 @@ enum Step {
 /// damped step is then a gradient step 10⁻¹² of the Gauss–Newton one.
 const LAMBDA_MAX: f64 = 1e12;
 
+/// The secant estimate S of the second-order part Σ w r ∇²r of the
+/// Hessian, which JᵀWJ leaves out (Dennis, Gay & Welsch 1981, NL2SOL): on a
+/// table the model misses (every measured table), the residuals are large,
+/// and Gauss–Newton alone converges only linearly, each step a fixed share
+/// of the way (a Phong lobe fitted to a Cook–Torrance MERL table took seven
+/// steps, each a thirteenth of the one before). With JᵀWJ + S the step is
+/// quasi-Newton and converges superlinearly; the minimum it converges to is
+/// the same (the gradient is the same), only the path is shorter.
+///
+/// The correction is used while it works: once a corrected step is no
+/// descent (H not positive definite, no predicted gain, or the error rises),
+/// it is dropped for the rest of the polish, which goes on as plain
+/// Levenberg–Marquardt — in a long curved valley a rank-one estimate
+/// rebuilt from each short step overshoots again and again.
+struct Secant {
+    s: DMatrix<f64>,
+    dropped: bool,
+}
+
+impl Secant {
+    fn new(p: usize) -> Secant {
+        Secant {
+            s: DMatrix::zeros(p, p),
+            dropped: false,
+        }
+    }
+
+    /// The symmetric rank-one update for a step `moved` over which the
+    /// gradient JᵀWr changed by `change`, with JᵀWJ `jtj` at the new point:
+    /// S·moved = change − JᵀWJ·moved afterwards (skipped when the update's
+    /// denominator is too small to be trusted, as usual for SR1).
+    fn update(&mut self, moved: &DVector<f64>, change: &DVector<f64>, jtj: &DMatrix<f64>) {
+        if self.dropped {
+            return;
+        }
+        let v = change - jtj * moved - &self.s * moved;
+        let d = v.dot(moved);
+        if d.abs() > 1e-8 * v.norm() * moved.norm() && d.is_finite() {
+            self.s += &v * v.transpose() / d;
+        }
+        if !self.s.iter().all(|e| e.is_finite()) {
+            self.s.fill(0.0);
+        }
+    }
+
+    fn drop_for_good(&mut self) {
+        self.s.fill(0.0);
+        self.dropped = true;
+    }
+}
+
+/// What a step's quadratic model is made of: the pass's sums and the secant
+/// correction.
+struct Model<'m> {
+    acc: &'m mut Acc,
+    secant: &'m mut Secant,
+}
+
 /// One Levenberg–Marquardt step on the `active` parameters, raising the
-/// damping tenfold until the error decreases (up to [`LAMBDA_MAX`]).
+/// damping tenfold until the error decreases (up to [`LAMBDA_MAX`]). The
+/// quadratic model is JᵀWJ + S; where that step is no descent (S misjudged
+/// the curvature), S is dropped (see [`Secant`]) and the step taken on JᵀWJ
+/// alone.
 #[allow(clippy::too_many_arguments)]
 fn step<M: FitModel>(
     pr: &Problem<'_, M>,
@@ -723,25 +802,43 @@ fn step<M: FitModel>(
     ps: &Params<'_>,
     active: &[usize],
     x: &mut Solution,
-    acc: &mut Acc,
+    model: &mut Model<'_>,
     lambda: &mut f64,
 ) -> Step {
     let mut extra = 0;
+    let mut corrected = model.secant.s.iter().any(|&e| e != 0.0);
     while *lambda <= LAMBDA_MAX {
-        let Some((set, delta)) = bounded_delta(acc, ps, x, active, *lambda) else {
-            *lambda *= 100.0;
+        let acc = &*model.acc;
+        let hessian = if corrected {
+            &acc.jtj + &model.secant.s
+        } else {
+            acc.jtj.clone()
+        };
+        let Some((set, delta)) = bounded_delta(&hessian, acc, ps, x, active, *lambda) else {
+            if corrected {
+                corrected = false;
+                model.secant.drop_for_good();
+            } else {
+                *lambda *= 100.0;
+            }
             continue;
         };
-        // the decrease the linear model predicts: −(2 gᵀδ + δᵀAδ); below
+        // the decrease the quadratic model predicts: −(2 gᵀδ + δᵀHδ); below
         // 1e-15 of the error the fixed point is reached to working precision
         let mut pred = 0.0;
         for (pi, &i) in set.iter().enumerate() {
             pred -= 2.0 * acc.jtr[i] * delta[pi];
             for (qi, &j) in set.iter().enumerate() {
-                pred -= delta[pi] * acc.jtj[(i, j)] * delta[qi];
+                pred -= delta[pi] * hessian[(i, j)] * delta[qi];
             }
         }
         if pred.is_nan() || pred <= 1e-15 * acc.sse {
+            if corrected {
+                // a correction that predicts no gain is not trusted
+                corrected = false;
+                model.secant.drop_for_good();
+                continue;
+            }
             return Step::Done { passes: extra };
         }
         let mut xn = x.clone();
@@ -768,7 +865,7 @@ fn step<M: FitModel>(
         };
         if pred < 1e-9 * acc.sse && !clamped && moved(&xn) <= 1e-6 {
             *x = xn;
-            acc.sse -= pred;
+            model.acc.sse -= pred;
             return Step::Done { passes: extra };
         }
         let an = accumulate_all(pr, metric, &xn, free, false);
@@ -776,28 +873,58 @@ fn step<M: FitModel>(
         if an.sse.is_finite() && an.sse <= acc.sse {
             let rel = (acc.sse - an.sse) / acc.sse.max(f64::MIN_POSITIVE);
             let moved = moved(&xn);
+            // Nielsen's update: a step the model predicted well (gain ratio
+            // near 1) lowers the damping threefold, a poorer one less
+            let ratio = (acc.sse - an.sse) / pred;
+            let lower = (1.0 - (2.0 * ratio - 1.0).powi(3)).max(1.0 / 3.0);
+            *lambda = (*lambda * lower).max(1e-12);
             *x = xn;
-            *acc = an;
-            *lambda = (*lambda / 10.0).max(1e-12);
+            *model.acc = an;
             return if rel > 1e-12 && moved > 1e-11 {
                 Step::Improved { passes: extra }
             } else {
                 Step::Done { passes: extra - 1 }
             };
         }
-        *lambda *= 10.0;
+        if corrected {
+            // the corrected model overshot: retry on JᵀWJ at this damping
+            corrected = false;
+            model.secant.drop_for_good();
+        } else {
+            *lambda = (*lambda * 10.0).max(damping_scale(&hessian, acc, &set));
+        }
     }
     // no decrease at any damping: the point is a minimum to working precision
     Step::Done { passes: extra }
 }
 
-/// The damped Gauss–Newton step (JᵀWJ + λ·diag) δ = −Jᵀr on the parameters
+/// The damping below which a step hardly differs from the undamped one:
+/// the smallest eigenvalue of H scaled to unit diagonal JᵀWJ over `set` (0
+/// when H is not positive definite there). After a rejected step the
+/// damping jumps to at least this: raising a damping far below it tenfold
+/// at a time repeats the rejected step — a pass each — until it gets there.
+fn damping_scale(hessian: &DMatrix<f64>, acc: &Acc, set: &[usize]) -> f64 {
+    let k = set.len();
+    let scaled = DMatrix::<f64>::from_fn(k, k, |a, b| {
+        let (i, j) = (set[a], set[b]);
+        hessian[(i, j)] / (acc.jtj[(i, i)] * acc.jtj[(j, j)]).sqrt()
+    });
+    let low = scaled.symmetric_eigenvalues().min();
+    if low.is_finite() {
+        low.max(0.0)
+    } else {
+        0.0
+    }
+}
+
+/// The damped step (H + λ·diag JᵀWJ) δ = −Jᵀr on the parameters
 /// `active`, less every parameter that sits on a bound and whose step points
 /// out of it (the step re-solved without it, until none does): a projected
 /// step that would push such a parameter outwards is no descent direction
 /// for the others. The parameters kept and their steps; `None` when the
 /// matrix is not positive definite.
 fn bounded_delta(
+    hessian: &DMatrix<f64>,
     acc: &Acc,
     ps: &Params<'_>,
     x: &Solution,
@@ -812,9 +939,9 @@ fn bounded_delta(
         for (pi, &i) in set.iter().enumerate() {
             b[pi] = -acc.jtr[i];
             for (qi, &j) in set.iter().enumerate() {
-                a[(pi, qi)] = acc.jtj[(i, j)];
+                a[(pi, qi)] = hessian[(i, j)];
             }
-            a[(pi, pi)] *= 1.0 + lambda;
+            a[(pi, pi)] += lambda * acc.jtj[(i, i)];
         }
         let delta = a.cholesky()?.solve(&b);
         let keep: Vec<usize> = set

@@ -141,6 +141,12 @@ impl FitConfig {
 const SCAN_SUBSAMPLE_ABOVE: usize = 200_000;
 /// Rows (before the sharp-lobe samples are added) of the search subsample.
 const SCAN_SUBSAMPLE_ROWS: usize = 50_000;
+/// Tables larger than this are polished on a subsample of about
+/// [`REFINE_SUBSAMPLE_ROWS`] rows before the whole table.
+const REFINE_SUBSAMPLE_ABOVE: usize = 800_000;
+/// Rows (before the sharp-lobe samples are added) of the polish's
+/// intermediate subsample.
+const REFINE_SUBSAMPLE_ROWS: usize = 250_000;
 
 /// Fits `model` to `samples`.
 ///
@@ -477,7 +483,10 @@ fn fit_options<M: FitModel + Into<Material>>(
 /// with several starts or an incumbent to beat, each start is polished on
 /// the subsample first (a pass there costs a fortieth of a full one) and
 /// only the best of them, if it beats the incumbent polished there too, is
-/// polished on the whole table.
+/// polished on the whole table. On the largest tables that start is first
+/// polished on the intermediate subsample (`Objective::refine`): the whole
+/// table's polish then starts near its minimum and takes a few passes where
+/// it took up to 27 from the search's point (Ward–Dür on a MERL table).
 fn polish_best<M: FitModel>(
     obj: &Objective<'_, M>,
     metric: Metric,
@@ -486,13 +495,15 @@ fn polish_best<M: FitModel>(
     config: &FitConfig,
     incumbent: Option<&Polished>,
 ) -> Option<Polished> {
-    let on = |pr: &Problem<'_, M>, x: Solution| {
-        let p = polish(pr, metric, x, free, config.polish_iters);
+    let on_table = |pr: &Problem<'_, M>, x: Solution, last: bool| {
+        let p = polish(pr, metric, x, free, config.polish_iters, last);
         // passes over the whole table, a subsample's counted by their share
         let share = (p.passes as usize * pr.len()).div_ceil(obj.problem.len().max(1));
         obj.evaluations.fetch_add(share as u64, Ordering::Relaxed);
         p
     };
+    // a subsample's polish is a start for the next, without its covariance
+    let on = |pr: &Problem<'_, M>, x: Solution| on_table(pr, x, false);
     let best_of = |pr: &Problem<'_, M>, starts: Vec<Solution>| {
         starts
             .into_iter()
@@ -517,7 +528,15 @@ fn polish_best<M: FitModel>(
         }
         _ => starts,
     };
-    best_of(&obj.problem, screened).filter(|p| beats(p, incumbent))
+    let screened = match &obj.refine {
+        Some(mid) => vec![best_of(mid, screened)?.x],
+        None => screened,
+    };
+    screened
+        .into_iter()
+        .map(|x| on_table(&obj.problem, x, true))
+        .min_by(|a, b| a.x.sse.total_cmp(&b.x.sse))
+        .filter(|p| beats(p, incumbent))
 }
 
 /// The relative gain over an incumbent below which a polished start is
@@ -734,7 +753,8 @@ fn objective<'a, M: FitModel>(
 ) -> Result<Objective<'a, M>> {
     let samples = problem.samples;
     let ch = samples.channels();
-    let scan = (samples.len() > SCAN_SUBSAMPLE_ABOVE && !space.axes.is_empty()).then(|| {
+    let searched = !space.axes.is_empty();
+    let sharp = || {
         let mid = space.shapes(
             &space
                 .axes
@@ -742,12 +762,14 @@ fn objective<'a, M: FitModel>(
                 .map(|a| 0.5 * (a.range.0 + a.range.1))
                 .collect::<Vec<_>>(),
         );
-        let sharp = mid
-            .iter()
+        mid.iter()
             .map(|s| M::sharpness(&problem.opts, s))
-            .fold(0.0, f64::max);
-        problem.subsample(sharp, samples.len().div_ceil(SCAN_SUBSAMPLE_ROWS))
-    });
+            .fold(0.0, f64::max)
+    };
+    let scan = (samples.len() > SCAN_SUBSAMPLE_ABOVE && searched)
+        .then(|| problem.subsample(sharp(), samples.len().div_ceil(SCAN_SUBSAMPLE_ROWS)));
+    let refine = (samples.len() > REFINE_SUBSAMPLE_ABOVE && searched)
+        .then(|| problem.subsample(sharp(), samples.len().div_ceil(REFINE_SUBSAMPLE_ROWS)));
     let mix_fixed = match mix_spec(M::PARAMS) {
         Some(spec) if problem.mix => fixed_channels(&config.fixed, spec.name, ch)
             .into_iter()
@@ -773,6 +795,7 @@ fn objective<'a, M: FitModel>(
         mix_fixed,
         problem,
         scan,
+        refine,
         evaluations: AtomicU64::new(0),
     })
 }
