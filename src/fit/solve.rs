@@ -394,9 +394,18 @@ fn fit_options<M: FitModel + Into<Material>>(
             x
         })
         .collect();
-    let mut polished = polish_best(&obj, config.metric, starts, &free, config, None)
+    // With re-linearised rounds to come on a table polished on a subsample
+    // first, the rounds compare their basins on that subsample and only the
+    // last winner is polished on the whole table.
+    let rounds = !config.metric.is_linear() && !space.axes.is_empty();
+    let upto = if rounds && obj.refine.is_some() {
+        Upto::Refine
+    } else {
+        Upto::Table
+    };
+    let mut polished = polish_best(&obj, config.metric, starts, &free, config, None, upto)
         .ok_or_else(|| Error::Fit("no start for the polish".into()))?;
-    if !config.metric.is_linear() && !space.axes.is_empty() {
+    if rounds {
         let search = Search {
             obj: &obj,
             space: &space,
@@ -404,10 +413,23 @@ fn fit_options<M: FitModel + Into<Material>>(
             free: &free,
             config,
             trace: &trace,
+            upto,
         };
         let (p, iters) = search.relinearised(polished)?;
         polished = p;
         iterations += iters;
+    }
+    if upto == Upto::Refine {
+        polished = polish_on(
+            &obj,
+            config.metric,
+            &obj.problem,
+            polished.x,
+            &free,
+            config,
+            true,
+        );
+        trace.push(polished.x.sse);
     }
     let error = obj.problem.errors(config.metric, &polished.x);
     trace.finish(error.metric_rmse);
@@ -494,16 +516,10 @@ fn polish_best<M: FitModel>(
     free: &Free,
     config: &FitConfig,
     incumbent: Option<&Polished>,
+    upto: Upto,
 ) -> Option<Polished> {
-    let on_table = |pr: &Problem<'_, M>, x: Solution, last: bool| {
-        let p = polish(pr, metric, x, free, config.polish_iters, last);
-        // passes over the whole table, a subsample's counted by their share
-        let share = (p.passes as usize * pr.len()).div_ceil(obj.problem.len().max(1));
-        obj.evaluations.fetch_add(share as u64, Ordering::Relaxed);
-        p
-    };
     // a subsample's polish is a start for the next, without its covariance
-    let on = |pr: &Problem<'_, M>, x: Solution| on_table(pr, x, false);
+    let on = |pr: &Problem<'_, M>, x: Solution| polish_on(obj, metric, pr, x, free, config, false);
     let best_of = |pr: &Problem<'_, M>, starts: Vec<Solution>| {
         starts
             .into_iter()
@@ -528,15 +544,46 @@ fn polish_best<M: FitModel>(
         }
         _ => starts,
     };
-    let screened = match &obj.refine {
-        Some(mid) => vec![best_of(mid, screened)?.x],
-        None => screened,
-    };
-    screened
-        .into_iter()
-        .map(|x| on_table(&obj.problem, x, true))
-        .min_by(|a, b| a.x.sse.total_cmp(&b.x.sse))
-        .filter(|p| beats(p, incumbent))
+    match (&obj.refine, upto) {
+        (Some(mid), Upto::Refine) => best_of(mid, screened).filter(|p| beats(p, incumbent)),
+        (mid, _) => {
+            let screened = match mid {
+                Some(mid) => vec![best_of(mid, screened)?.x],
+                None => screened,
+            };
+            screened
+                .into_iter()
+                .map(|x| polish_on(obj, metric, &obj.problem, x, free, config, true))
+                .min_by(|a, b| a.x.sse.total_cmp(&b.x.sse))
+                .filter(|p| beats(p, incumbent))
+        }
+    }
+}
+
+/// Where [`polish_best`] stops: on the whole table, or on the intermediate
+/// subsample (`Objective::refine`) where there is one.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Upto {
+    Table,
+    Refine,
+}
+
+/// The polish of `x` on `pr` (the table or one of its subsamples), its
+/// passes added to the objective's by their share of the table; with
+/// `covariance`, its standard errors too.
+fn polish_on<M: FitModel>(
+    obj: &Objective<'_, M>,
+    metric: Metric,
+    pr: &Problem<'_, M>,
+    x: Solution,
+    free: &Free,
+    config: &FitConfig,
+    covariance: bool,
+) -> Polished {
+    let p = polish(pr, metric, x, free, config.polish_iters, covariance);
+    let share = (p.passes as usize * pr.len()).div_ceil(obj.problem.len().max(1));
+    obj.evaluations.fetch_add(share as u64, Ordering::Relaxed);
+    p
 }
 
 /// The relative gain over an incumbent below which a polished start is
@@ -555,6 +602,8 @@ struct Search<'s, 'a, M: FitModel> {
     free: &'s Free,
     config: &'s FitConfig,
     trace: &'s Trace,
+    /// Where each round's polish stops.
+    upto: Upto,
 }
 
 impl<M: FitModel> Search<'_, '_, M> {
@@ -592,6 +641,7 @@ impl<M: FitModel> Search<'_, '_, M> {
                 self.free,
                 self.config,
                 Some(&best),
+                self.upto,
             ) {
                 self.trace.push(p.x.sse);
                 best = p;
