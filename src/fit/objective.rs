@@ -59,8 +59,9 @@ pub(crate) struct Objective<'a, M: FitModel> {
     pub scan: Option<Problem<'a, M>>,
     /// A larger subsample on which the polish runs before the whole table,
     /// on the largest tables: its minimum is closer to the table's than the
-    /// search's is, and its passes cost a fraction of a full one.
-    pub refine: Option<Problem<'a, M>>,
+    /// search's is, and its passes cost a fraction of a full one. Built on
+    /// first use (see [`Objective::refine`]).
+    pub refine: Option<Refine<'a, M>>,
     /// Fixed ρd per channel.
     pub rho_d: Vec<Option<f64>>,
     /// Fixed ρs of the first lobe per channel.
@@ -69,6 +70,25 @@ pub(crate) struct Objective<'a, M: FitModel> {
     pub mix_fixed: Option<Vec<f64>>,
     /// Passes over the whole table.
     pub evaluations: AtomicU64,
+}
+
+/// The polish's intermediate subsample: how to draw it, and once drawn, it.
+pub(crate) struct Refine<'a, M: FitModel> {
+    /// The sharpness whose reach is kept whole, and the stride of the rest.
+    pub sharp: f64,
+    pub stride: usize,
+    pub drawn: std::sync::OnceLock<Problem<'a, M>>,
+}
+
+impl<'a, M: FitModel> Objective<'a, M> {
+    /// The polish's intermediate subsample, drawn on first use; `None` on a
+    /// table too small for one.
+    pub fn refine(&self) -> Option<&Problem<'a, M>> {
+        self.refine.as_ref().map(|r| {
+            r.drawn
+                .get_or_init(|| self.problem.subsample(r.sharp, r.stride))
+        })
+    }
 }
 
 impl<M: FitModel> Objective<'_, M> {

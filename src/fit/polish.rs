@@ -576,7 +576,19 @@ struct Params<'a> {
     free: &'a Free,
 }
 
-impl Params<'_> {
+impl<'a> Params<'a> {
+    fn of<M: FitModel>(pr: &Problem<'_, M>, free: &'a Free) -> Params<'a> {
+        Params {
+            lay: Layout {
+                nc: pr.channels(),
+                lobes: pr.lobes,
+                axes: free.space.axes.len(),
+                mix: pr.mix,
+            },
+            free,
+        }
+    }
+
     fn is_free(&self, i: usize) -> bool {
         let (nc, l) = (self.lay.nc, self.lay.lobes);
         if i < nc {
@@ -631,24 +643,110 @@ impl Params<'_> {
 pub(crate) fn polish<M: FitModel>(
     pr: &Problem<'_, M>,
     metric: Metric,
-    mut x: Solution,
+    x: Solution,
     free: &Free,
     max_iter: usize,
     covariance: bool,
 ) -> Polished {
-    let ps = Params {
-        lay: Layout {
-            nc: pr.channels(),
-            lobes: pr.lobes,
-            axes: free.space.axes.len(),
-            mix: pr.mix,
-        },
-        free,
-    };
+    let acc = accumulate_all(pr, metric, &x, free, false);
+    polish_from(pr, metric, x, free, max_iter, covariance, acc)
+}
+
+/// The first pass of a polish, and the share of the error its first step
+/// (undamped, within the bounds) promises to remove: how far the start is
+/// from the minimum, for the price of the pass the polish needs anyway.
+pub(crate) struct Probe {
+    acc: Acc,
+    gain: f64,
+}
+
+impl Probe {
+    pub fn new<M: FitModel>(
+        pr: &Problem<'_, M>,
+        metric: Metric,
+        x: &Solution,
+        free: &Free,
+    ) -> Probe {
+        let acc = accumulate_all(pr, metric, x, free, false);
+        let ps = Params::of(pr, free);
+        let active = active_set(&ps, x, &acc);
+        let gain = match bounded_delta(&acc.jtj, &acc, &ps, x, &active, INITIAL_DAMPING) {
+            Some((set, delta)) if acc.sse > 0.0 => {
+                predicted_gain(&acc.jtr, &acc.jtj, &set, &delta) / acc.sse
+            }
+            _ => 0.0,
+        };
+        Probe { acc, gain }
+    }
+
+    /// The promised share (0 where no step is possible; may be NaN).
+    pub fn gain(&self) -> f64 {
+        self.gain
+    }
+
+    /// The polish from the probed start (which must be the `x` probed).
+    pub fn polish<M: FitModel>(
+        self,
+        pr: &Problem<'_, M>,
+        metric: Metric,
+        x: Solution,
+        free: &Free,
+        max_iter: usize,
+        covariance: bool,
+    ) -> Polished {
+        polish_from(pr, metric, x, free, max_iter, covariance, self.acc)
+    }
+}
+
+/// The damping of a polish's first step.
+const INITIAL_DAMPING: f64 = 1e-9;
+
+/// The parameters a step moves: free, and not pinned at a bound by an
+/// outward gradient.
+fn active_set(ps: &Params<'_>, x: &Solution, acc: &Acc) -> Vec<usize> {
+    (0..ps.lay.len())
+        .filter(|&i| ps.is_free(i) && acc.jtj[(i, i)] > 0.0)
+        .filter(|&i| {
+            let (lo, hi) = ps.bounds(i);
+            let v = ps.get(x, i);
+            let g = acc.jtr[i]; // descent direction is −g
+            !((v <= lo && g > 0.0) || (v >= hi && g < 0.0))
+        })
+        .collect()
+}
+
+/// The decrease of the error the quadratic model with Hessian `hessian`
+/// predicts for the step `delta` on `set`: −(2 gᵀδ + δᵀHδ).
+fn predicted_gain(
+    jtr: &DVector<f64>,
+    hessian: &DMatrix<f64>,
+    set: &[usize],
+    delta: &DVector<f64>,
+) -> f64 {
+    let mut pred = 0.0;
+    for (pi, &i) in set.iter().enumerate() {
+        pred -= 2.0 * jtr[i] * delta[pi];
+        for (qi, &j) in set.iter().enumerate() {
+            pred -= delta[pi] * hessian[(i, j)] * delta[qi];
+        }
+    }
+    pred
+}
+
+/// [`polish`] from the start's first pass `acc`.
+fn polish_from<M: FitModel>(
+    pr: &Problem<'_, M>,
+    metric: Metric,
+    mut x: Solution,
+    free: &Free,
+    max_iter: usize,
+    covariance: bool,
+    mut acc: Acc,
+) -> Polished {
+    let ps = Params::of(pr, free);
     let p = ps.lay.len();
     let mut passes = 1u64;
-    let mut acc = accumulate_all(pr, metric, &x, free, false);
-    let mut lambda = 1e-9;
+    let mut lambda = INITIAL_DAMPING;
     let mut converged = false;
     let mut secant = Secant::new(p);
     for _ in 0..max_iter {
@@ -656,16 +754,7 @@ pub(crate) fn polish<M: FitModel>(
             converged = true;
             break;
         }
-        // active set: free, and not pinned at a bound by an outward gradient
-        let active: Vec<usize> = (0..p)
-            .filter(|&i| ps.is_free(i) && acc.jtj[(i, i)] > 0.0)
-            .filter(|&i| {
-                let (lo, hi) = ps.bounds(i);
-                let v = ps.get(&x, i);
-                let g = acc.jtr[i]; // descent direction is −g
-                !((v <= lo && g > 0.0) || (v >= hi && g < 0.0))
-            })
-            .collect();
+        let active = active_set(&ps, &x, &acc);
         if active.is_empty() {
             converged = true;
             break;
@@ -823,15 +912,9 @@ fn step<M: FitModel>(
             }
             continue;
         };
-        // the decrease the quadratic model predicts: −(2 gᵀδ + δᵀHδ); below
-        // 1e-15 of the error the fixed point is reached to working precision
-        let mut pred = 0.0;
-        for (pi, &i) in set.iter().enumerate() {
-            pred -= 2.0 * acc.jtr[i] * delta[pi];
-            for (qi, &j) in set.iter().enumerate() {
-                pred -= delta[pi] * hessian[(i, j)] * delta[qi];
-            }
-        }
+        // below 1e-15 of the error the fixed point is reached to working
+        // precision
+        let pred = predicted_gain(&acc.jtr, &hessian, &set, &delta);
         if pred.is_nan() || pred <= 1e-15 * acc.sse {
             if corrected {
                 // a correction that predicts no gain is not trusted

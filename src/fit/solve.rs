@@ -6,7 +6,7 @@
 
 use super::assemble::{assemble, Fitted};
 use super::metric::Metric;
-use super::objective::{Axis, Objective, ShapeSpace};
+use super::objective::{Axis, Objective, Refine, ShapeSpace};
 use super::polish::{polish, Free, Polished};
 use super::problem::{Problem, Solution, MAX_LOBES};
 use super::report::{FitErrors, FitReport};
@@ -544,20 +544,55 @@ fn polish_best<M: FitModel>(
         }
         _ => starts,
     };
-    match (&obj.refine, upto) {
-        (Some(mid), Upto::Refine) => best_of(mid, screened).filter(|p| beats(p, incumbent)),
-        (mid, _) => {
-            let screened = match mid {
-                Some(mid) => vec![best_of(mid, screened)?.x],
-                None => screened,
-            };
-            screened
-                .into_iter()
-                .map(|x| polish_on(obj, metric, &obj.problem, x, free, config, true))
-                .min_by(|a, b| a.x.sse.total_cmp(&b.x.sse))
-                .filter(|p| beats(p, incumbent))
+    if upto == Upto::Refine {
+        if let Some(mid) = obj.refine() {
+            return best_of(mid, screened).filter(|p| beats(p, incumbent));
         }
     }
+    screened
+        .into_iter()
+        .map(|x| polish_table(obj, metric, x, free, config))
+        .min_by(|a, b| a.x.sse.total_cmp(&b.x.sse))
+        .filter(|p| beats(p, incumbent))
+}
+
+/// A start whose first Gauss–Newton step on the whole table promises more
+/// than this share of its error is first polished on the intermediate
+/// subsample: it is far from the table's minimum, and the passes that get
+/// near it are cheaper there. (From the search's point on the MERL table
+/// Ward–Dür promises 10⁻³ and took 24 passes over every row; Cook–Torrance
+/// on its own noisy table promises 10⁻⁸ and takes two.)
+const FAR_GAIN: f64 = 1e-5;
+
+/// The polish of `x` on the whole table with its covariance; a start far
+/// from the table's minimum (see [`FAR_GAIN`]) goes by the intermediate
+/// subsample first, where the table has one.
+fn polish_table<M: FitModel>(
+    obj: &Objective<'_, M>,
+    metric: Metric,
+    x: Solution,
+    free: &Free,
+    config: &FitConfig,
+) -> Polished {
+    let count = |pr: &Problem<'_, M>, passes: u64| {
+        let share = (passes as usize * pr.len()).div_ceil(obj.problem.len().max(1));
+        obj.evaluations.fetch_add(share as u64, Ordering::Relaxed);
+    };
+    if obj.refine.is_none() {
+        return polish_on(obj, metric, &obj.problem, x, free, config, true);
+    }
+    let first = super::polish::Probe::new(&obj.problem, metric, &x, free);
+    count(&obj.problem, 1);
+    if first.gain() <= FAR_GAIN {
+        let p = first.polish(&obj.problem, metric, x, free, config.polish_iters, true);
+        count(&obj.problem, p.passes - 1);
+        return p;
+    }
+    let x = match obj.refine() {
+        Some(mid) => polish_on(obj, metric, mid, x, free, config, false).x,
+        None => x,
+    };
+    polish_on(obj, metric, &obj.problem, x, free, config, true)
 }
 
 /// Where [`polish_best`] stops: on the whole table, or on the intermediate
@@ -818,8 +853,11 @@ fn objective<'a, M: FitModel>(
     };
     let scan = (samples.len() > SCAN_SUBSAMPLE_ABOVE && searched)
         .then(|| problem.subsample(sharp(), samples.len().div_ceil(SCAN_SUBSAMPLE_ROWS)));
-    let refine = (samples.len() > REFINE_SUBSAMPLE_ABOVE && searched)
-        .then(|| problem.subsample(sharp(), samples.len().div_ceil(REFINE_SUBSAMPLE_ROWS)));
+    let refine = (samples.len() > REFINE_SUBSAMPLE_ABOVE && searched).then(|| Refine {
+        sharp: sharp(),
+        stride: samples.len().div_ceil(REFINE_SUBSAMPLE_ROWS),
+        drawn: std::sync::OnceLock::new(),
+    });
     let mix_fixed = match mix_spec(M::PARAMS) {
         Some(spec) if problem.mix => fixed_channels(&config.fixed, spec.name, ch)
             .into_iter()
