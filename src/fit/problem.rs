@@ -416,7 +416,7 @@ impl<'a, M: FitModel> Problem<'a, M> {
             k => k,
         };
         let mut idx: Vec<usize> = (0..keep_all).collect();
-        idx.extend((keep_all..n).filter(|k| (k - keep_all) % stride == 0));
+        idx.extend((keep_all..n).step_by(stride));
         let scale = |i: usize| {
             if idx[i] < keep_all {
                 1.0
@@ -424,12 +424,8 @@ impl<'a, M: FitModel> Problem<'a, M> {
                 stride as f64
             }
         };
-        let pick = |v: &[f64]| idx.iter().map(|&k| v[k]).collect::<Vec<f64>>();
-        let pick_w = |v: &[f64]| {
-            (0..idx.len())
-                .map(|i| v[idx[i]] * scale(i))
-                .collect::<Vec<f64>>()
-        };
+        let pick = |v: &[f64]| crate::par::map_collect(idx.len(), |i| v[idx[i]]);
+        let pick_w = |v: &[f64]| crate::par::map_collect(idx.len(), |i| v[idx[i]] * scale(i));
         // idx is increasing, so the bucket order is kept
         let bucket_start = self
             .bucket_start
@@ -441,7 +437,7 @@ impl<'a, M: FitModel> Problem<'a, M> {
             opts: self.opts.clone(),
             lobes: self.lobes,
             mix: self.mix,
-            geo: idx.iter().map(|&k| self.geo[k]).collect(),
+            geo: crate::par::map_collect(idx.len(), |i| self.geo[idx[i]]),
             b0: pick(&self.b0),
             y: self.y.iter().map(|c| pick(c)).collect(),
             wt: pick_w(&self.wt),
