@@ -684,17 +684,9 @@ impl Probe {
         self.gain
     }
 
-    /// The polish from the probed start (which must be the `x` probed).
-    pub fn polish<M: FitModel>(
-        self,
-        pr: &Problem<'_, M>,
-        metric: Metric,
-        x: Solution,
-        free: &Free,
-        max_iter: usize,
-        covariance: bool,
-    ) -> Polished {
-        polish_from(pr, metric, x, free, max_iter, covariance, self.acc)
+    /// The pass, for [`polish_from`] the probed start.
+    pub fn into_pass(self) -> Acc {
+        self.acc
     }
 }
 
@@ -733,8 +725,8 @@ fn predicted_gain(
     pred
 }
 
-/// [`polish`] from the start's first pass `acc`.
-fn polish_from<M: FitModel>(
+/// [`polish`] from the start's first pass `acc` (the pass at `x`).
+pub(crate) fn polish_from<M: FitModel>(
     pr: &Problem<'_, M>,
     metric: Metric,
     mut x: Solution,

@@ -7,7 +7,7 @@
 use super::assemble::{assemble, Fitted};
 use super::metric::Metric;
 use super::objective::{Axis, Objective, Refine, ShapeSpace};
-use super::polish::{polish, Free, Polished};
+use super::polish::{polish, polish_from, Free, Polished};
 use super::problem::{Problem, Solution, MAX_LOBES};
 use super::report::{FitErrors, FitReport};
 use super::search::{search, SearchSettings};
@@ -584,7 +584,16 @@ fn polish_table<M: FitModel>(
     let first = super::polish::Probe::new(&obj.problem, metric, &x, free);
     count(&obj.problem, 1);
     if first.gain() <= FAR_GAIN {
-        let p = first.polish(&obj.problem, metric, x, free, config.polish_iters, true);
+        let first = first.into_pass();
+        let p = polish_from(
+            &obj.problem,
+            metric,
+            x,
+            free,
+            config.polish_iters,
+            true,
+            first,
+        );
         count(&obj.problem, p.passes - 1);
         return p;
     }
