@@ -753,10 +753,6 @@ pub(crate) fn polish_from<M: FitModel>(
         }
         let before: Vec<f64> = (0..p).map(|i| ps.get(&x, i)).collect();
         let gradient = acc.jtr.clone();
-        let mut model = Model {
-            acc: &mut acc,
-            secant: &mut secant,
-        };
         match step(
             pr,
             metric,
@@ -764,7 +760,8 @@ pub(crate) fn polish_from<M: FitModel>(
             &ps,
             &active,
             &mut x,
-            &mut model,
+            &mut acc,
+            &mut secant,
             &mut lambda,
         ) {
             Step::Improved { passes: n } => {
@@ -863,13 +860,6 @@ impl Secant {
     }
 }
 
-/// What a step's quadratic model is made of: the pass's sums and the secant
-/// correction.
-struct Model<'m> {
-    acc: &'m mut Acc,
-    secant: &'m mut Secant,
-}
-
 /// One Levenberg–Marquardt step on the `active` parameters, raising the
 /// damping tenfold until the error decreases (up to [`LAMBDA_MAX`]). The
 /// quadratic model is JᵀWJ + S; where that step is no descent (S misjudged
@@ -883,22 +873,23 @@ fn step<M: FitModel>(
     ps: &Params<'_>,
     active: &[usize],
     x: &mut Solution,
-    model: &mut Model<'_>,
+    sums: &mut Acc,
+    secant: &mut Secant,
     lambda: &mut f64,
 ) -> Step {
     let mut extra = 0;
-    let mut corrected = model.secant.s.iter().any(|&e| e != 0.0);
+    let mut corrected = secant.s.iter().any(|&e| e != 0.0);
     while *lambda <= LAMBDA_MAX {
-        let acc = &*model.acc;
+        let acc = &*sums;
         let hessian = if corrected {
-            &acc.jtj + &model.secant.s
+            &acc.jtj + &secant.s
         } else {
             acc.jtj.clone()
         };
         let Some((set, delta)) = bounded_delta(&hessian, acc, ps, x, active, *lambda) else {
             if corrected {
                 corrected = false;
-                model.secant.drop_for_good();
+                secant.drop_for_good();
             } else {
                 *lambda *= 100.0;
             }
@@ -911,7 +902,7 @@ fn step<M: FitModel>(
             if corrected {
                 // a correction that predicts no gain is not trusted
                 corrected = false;
-                model.secant.drop_for_good();
+                secant.drop_for_good();
                 continue;
             }
             return Step::Done { passes: extra };
@@ -940,7 +931,7 @@ fn step<M: FitModel>(
         };
         if pred < 1e-9 * acc.sse && !clamped && moved(&xn) <= 1e-6 {
             *x = xn;
-            model.acc.sse -= pred;
+            sums.sse -= pred;
             return Step::Done { passes: extra };
         }
         let an = accumulate_all(pr, metric, &xn, free, false);
@@ -954,7 +945,7 @@ fn step<M: FitModel>(
             let lower = (1.0 - (2.0 * ratio - 1.0).powi(3)).max(1.0 / 3.0);
             *lambda = (*lambda * lower).max(1e-12);
             *x = xn;
-            *model.acc = an;
+            *sums = an;
             return if rel > 1e-12 && moved > 1e-11 {
                 Step::Improved { passes: extra }
             } else {
@@ -964,7 +955,7 @@ fn step<M: FitModel>(
         if corrected {
             // the corrected model overshot: retry on JᵀWJ at this damping
             corrected = false;
-            model.secant.drop_for_good();
+            secant.drop_for_good();
         } else {
             *lambda = (*lambda * 10.0).max(damping_scale(&hessian, acc, &set));
         }

@@ -560,8 +560,9 @@ fn polish_best<M: FitModel>(
 /// than this share of its error is first polished on the intermediate
 /// subsample: it is far from the table's minimum, and the passes that get
 /// near it are cheaper there. (From the search's point on the MERL table
-/// Ward–Dür promises 10⁻³ and took 24 passes over every row; Cook–Torrance
-/// on its own noisy table promises 10⁻⁸ and takes two.)
+/// Ward–Dür promises 10⁻³ and took up to 27 passes over every row;
+/// Cook–Torrance on its own noisy 1M-row table promises 10⁻⁸ and takes one
+/// step.)
 const FAR_GAIN: f64 = 1e-5;
 
 /// The polish of `x` on the whole table with its covariance; a start far
@@ -574,15 +575,11 @@ fn polish_table<M: FitModel>(
     free: &Free,
     config: &FitConfig,
 ) -> Polished {
-    let count = |pr: &Problem<'_, M>, passes: u64| {
-        let share = (passes as usize * pr.len()).div_ceil(obj.problem.len().max(1));
-        obj.evaluations.fetch_add(share as u64, Ordering::Relaxed);
-    };
     if obj.refine.is_none() {
         return polish_on(obj, metric, &obj.problem, x, free, config, true);
     }
     let first = super::polish::Probe::new(&obj.problem, metric, &x, free);
-    count(&obj.problem, 1);
+    count_passes(obj, &obj.problem, 1);
     if first.gain() <= FAR_GAIN {
         let first = first.into_pass();
         let p = polish_from(
@@ -594,12 +591,12 @@ fn polish_table<M: FitModel>(
             true,
             first,
         );
-        count(&obj.problem, p.passes - 1);
+        count_passes(obj, &obj.problem, p.passes - 1);
         return p;
     }
     let x = match obj.refine() {
         Some(mid) => polish_on(obj, metric, mid, x, free, config, false).x,
-        None => x,
+        None => x, // (not reached: the table has the subsample)
     };
     polish_on(obj, metric, &obj.problem, x, free, config, true)
 }
@@ -625,9 +622,15 @@ fn polish_on<M: FitModel>(
     covariance: bool,
 ) -> Polished {
     let p = polish(pr, metric, x, free, config.polish_iters, covariance);
-    let share = (p.passes as usize * pr.len()).div_ceil(obj.problem.len().max(1));
-    obj.evaluations.fetch_add(share as u64, Ordering::Relaxed);
+    count_passes(obj, pr, p.passes);
     p
+}
+
+/// Adds `passes` over `pr` to the objective's passes over the whole table,
+/// a subsample's by its share of the rows.
+fn count_passes<M: FitModel>(obj: &Objective<'_, M>, pr: &Problem<'_, M>, passes: u64) {
+    let share = (passes as usize * pr.len()).div_ceil(obj.problem.len().max(1));
+    obj.evaluations.fetch_add(share as u64, Ordering::Relaxed);
 }
 
 /// The relative gain over an incumbent below which a polished start is
