@@ -12,13 +12,17 @@
 //! parameter by more than 10⁻¹¹ (relative) or gains less than 10⁻¹² of the
 //! error; a polish that stops on its iteration limit is reported as not
 //! converged. Bounds are kept by projection; a parameter on a bound with its
-//! gradient pointing outwards is held there for the step.
+//! gradient pointing outwards is held there for the step. Where the problem
+//! has a smaller subsample (its screen), a long trial step is tried there
+//! first, and one that grossly raises the error there is rejected without
+//! a pass over the problem.
 
 use super::metric::Metric;
 use super::objective::ShapeSpace;
 use super::problem::{Problem, Solution, MAX_LOBES};
 use crate::bases::FitModel;
 use nalgebra::{DMatrix, DVector};
+use std::cell::Cell;
 
 /// Largest number of non-zero Jacobian entries per sample and channel.
 const Q: usize = 10;
@@ -557,6 +561,8 @@ pub(crate) fn accumulate_all<M: FitModel>(
 pub(crate) struct Polished {
     pub x: Solution,
     pub passes: u64,
+    /// Passes over the run's screen (see [`Run::screen`]).
+    pub screen_passes: u64,
     /// Whether it stopped on a criterion rather than its iteration limit.
     pub converged: bool,
     /// Standard errors in the layout ρd_c, ρs_{l,c}, shape axes (in their
@@ -637,19 +643,29 @@ impl<'a> Params<'a> {
     }
 }
 
-/// Runs up to `max_iter` Levenberg–Marquardt steps from `x`; with
-/// `covariance`, the standard errors at the end (a pass of its own),
-/// otherwise none.
-pub(crate) fn polish<M: FitModel>(
-    pr: &Problem<'_, M>,
+/// How a polish runs.
+pub(crate) struct Run<'s, 'a, M: FitModel> {
+    /// Levenberg–Marquardt steps at most.
+    pub max_iter: usize,
+    /// Whether the standard errors are computed at the end (a pass of its
+    /// own).
+    pub covariance: bool,
+    /// A subsample of the problem on which a long trial step is tried
+    /// first: a step whose error rises there by more than [`SCREEN_RISE`]
+    /// is rejected without a pass over the problem.
+    pub screen: Option<&'s Problem<'a, M>>,
+}
+
+/// Runs the Levenberg–Marquardt steps of `run` from `x`.
+pub(crate) fn polish<'a, M: FitModel>(
+    pr: &Problem<'a, M>,
     metric: Metric,
     x: Solution,
     free: &Free,
-    max_iter: usize,
-    covariance: bool,
+    run: &Run<'_, 'a, M>,
 ) -> Polished {
     let acc = accumulate_all(pr, metric, &x, free, false);
-    polish_from(pr, metric, x, free, max_iter, covariance, acc)
+    polish_from(pr, metric, x, free, run, acc)
 }
 
 /// The first pass of a polish, and the share of the error its first step
@@ -726,47 +742,43 @@ fn predicted_gain(
 }
 
 /// [`polish`] from the start's first pass `acc` (the pass at `x`).
-pub(crate) fn polish_from<M: FitModel>(
-    pr: &Problem<'_, M>,
+pub(crate) fn polish_from<'a, M: FitModel>(
+    pr: &Problem<'a, M>,
     metric: Metric,
     mut x: Solution,
     free: &Free,
-    max_iter: usize,
-    covariance: bool,
+    run: &Run<'_, 'a, M>,
     mut acc: Acc,
 ) -> Polished {
-    let ps = Params::of(pr, free);
-    let p = ps.lay.len();
+    let steps = Steps {
+        pr,
+        metric,
+        free,
+        ps: Params::of(pr, free),
+        screen: run.screen,
+        screen_passes: Cell::new(0),
+    };
+    let p = steps.ps.lay.len();
     let mut passes = 1u64;
     let mut lambda = INITIAL_DAMPING;
     let mut converged = false;
     let mut secant = Secant::new(p);
-    for _ in 0..max_iter {
+    for _ in 0..run.max_iter {
         if acc.sse == 0.0 {
             converged = true;
             break;
         }
-        let active = active_set(&ps, &x, &acc);
+        let active = active_set(&steps.ps, &x, &acc);
         if active.is_empty() {
             converged = true;
             break;
         }
-        let before: Vec<f64> = (0..p).map(|i| ps.get(&x, i)).collect();
+        let before: Vec<f64> = (0..p).map(|i| steps.ps.get(&x, i)).collect();
         let gradient = acc.jtr.clone();
-        match step(
-            pr,
-            metric,
-            free,
-            &ps,
-            &active,
-            &mut x,
-            &mut acc,
-            &mut secant,
-            &mut lambda,
-        ) {
+        match steps.step(&active, &mut x, &mut acc, &mut secant, &mut lambda) {
             Step::Improved { passes: n } => {
                 passes += n;
-                let moved = DVector::from_fn(p, |i, _| ps.get(&x, i) - before[i]);
+                let moved = DVector::from_fn(p, |i, _| steps.ps.get(&x, i) - before[i]);
                 secant.update(&moved, &(&acc.jtr - &gradient), &acc.jtj);
             }
             Step::Done { passes: n } => {
@@ -776,11 +788,11 @@ pub(crate) fn polish_from<M: FitModel>(
             }
         }
     }
-    let (std_err, noise, jtj) = if covariance {
+    let (std_err, noise, jtj) = if run.covariance {
         // the covariance pass at the final point, over every sample
         let final_pass = accumulate_all(pr, metric, &x, free, true);
         passes += 1;
-        let (std_err, noise) = sandwich(pr, &ps, &x, &final_pass);
+        let (std_err, noise) = sandwich(pr, &steps.ps, &x, &final_pass);
         (std_err, noise, final_pass.jtj)
     } else {
         (vec![None; p], None, acc.jtj.clone())
@@ -790,6 +802,7 @@ pub(crate) fn polish_from<M: FitModel>(
     Polished {
         x,
         passes,
+        screen_passes: steps.screen_passes.get(),
         converged,
         std_err,
         jtj,
@@ -860,108 +873,167 @@ impl Secant {
     }
 }
 
-/// One Levenberg–Marquardt step on the `active` parameters, raising the
-/// damping tenfold until the error decreases (up to [`LAMBDA_MAX`]). The
-/// quadratic model is JᵀWJ + S; where that step is no descent (S misjudged
-/// the curvature), S is dropped (see [`Secant`]) and the step taken on JᵀWJ
-/// alone.
-#[allow(clippy::too_many_arguments)]
-fn step<M: FitModel>(
-    pr: &Problem<'_, M>,
+/// A long trial step is rejected on the screen (see [`Run::screen`]) when
+/// its error rises there by more than this share of the error plus
+/// [`SCREEN_GAINS`] times the share the step promises to gain. Only a gross
+/// rise is judged on the subsample: its minimum is not the table's, and from
+/// the subsample's minimum (where the polish of the whole table starts) a
+/// step that gains g on the table rises there by about g (Ward on the MERL
+/// table: a step that gained 2.3·10⁻⁴ on the table rose 1.9·10⁻⁴ on the
+/// subsample).
+const SCREEN_RISE: f64 = 1e-4;
+
+/// See [`SCREEN_RISE`].
+const SCREEN_GAINS: f64 = 4.0;
+
+/// A trial step moving some parameter by more than this (relative) is
+/// tried on the screen first: a long step is the one the quadratic model is
+/// least likely to predict (on a barely determined direction the
+/// undamped step may cross the whole range).
+const SCREEN_MOVE: f64 = 0.1;
+
+/// What the steps of one polish share.
+struct Steps<'s, 'p, 'a, M: FitModel> {
+    pr: &'p Problem<'a, M>,
     metric: Metric,
-    free: &Free,
-    ps: &Params<'_>,
-    active: &[usize],
-    x: &mut Solution,
-    sums: &mut Acc,
-    secant: &mut Secant,
-    lambda: &mut f64,
-) -> Step {
-    let mut extra = 0;
-    let mut corrected = secant.s.iter().any(|&e| e != 0.0);
-    while *lambda <= LAMBDA_MAX {
-        let acc = &*sums;
-        let hessian = if corrected {
-            &acc.jtj + &secant.s
-        } else {
-            acc.jtj.clone()
-        };
-        let Some((set, delta)) = bounded_delta(&hessian, acc, ps, x, active, *lambda) else {
-            if corrected {
-                corrected = false;
-                secant.drop_for_good();
+    free: &'p Free,
+    ps: Params<'p>,
+    screen: Option<&'s Problem<'a, M>>,
+    screen_passes: Cell<u64>,
+}
+
+impl<M: FitModel> Steps<'_, '_, '_, M> {
+    /// One Levenberg–Marquardt step on the `active` parameters, raising the
+    /// damping tenfold until the error decreases (up to [`LAMBDA_MAX`]).
+    /// The quadratic model is JᵀWJ + S; where that step is no descent (S
+    /// misjudged the curvature), S is dropped (see [`Secant`]) and the step
+    /// taken on JᵀWJ alone.
+    fn step(
+        &self,
+        active: &[usize],
+        x: &mut Solution,
+        sums: &mut Acc,
+        secant: &mut Secant,
+        lambda: &mut f64,
+    ) -> Step {
+        let ps = &self.ps;
+        let mut extra = 0;
+        let mut corrected = secant.s.iter().any(|&e| e != 0.0);
+        // the screen's error at x, once a long trial needs it
+        let mut screened_at: Option<f64> = None;
+        while *lambda <= LAMBDA_MAX {
+            let acc = &*sums;
+            let hessian = if corrected {
+                &acc.jtj + &secant.s
             } else {
-                *lambda *= 100.0;
-            }
-            continue;
-        };
-        // below 1e-15 of the error the fixed point is reached to working
-        // precision
-        let pred = predicted_gain(&acc.jtr, &hessian, &set, &delta);
-        if pred.is_nan() || pred <= 1e-15 * acc.sse {
-            if corrected {
-                // a correction that predicts no gain is not trusted
-                corrected = false;
-                secant.drop_for_good();
-                continue;
-            }
-            return Step::Done { passes: extra };
-        }
-        let mut xn = x.clone();
-        for (pi, &i) in set.iter().enumerate() {
-            let (lo, hi) = ps.bounds(i);
-            ps.set(&mut xn, i, (ps.get(x, i) + delta[pi]).clamp(lo, hi));
-        }
-        if xn == *x {
-            return Step::Done { passes: extra };
-        }
-        // A step whose predicted gain is below 1e-9 of the error, none of
-        // whose parameters hit a bound and none moves by more than 10⁻⁶
-        // (relative), is deep in the quadratic regime: take it without a
-        // verifying pass. (A long step with a tiny predicted gain is not: a
-        // shape the data barely determine — ρs ≈ 0 — may jump far.)
-        let clamped = set
-            .iter()
-            .enumerate()
-            .any(|(pi, &i)| ps.get(&xn, i) != ps.get(x, i) + delta[pi]);
-        let moved = |xn: &Solution| {
-            set.iter()
-                .map(|&i| (ps.get(xn, i) - ps.get(x, i)).abs() / (ps.get(x, i).abs() + 1e-3))
-                .fold(0.0, f64::max)
-        };
-        if pred < 1e-9 * acc.sse && !clamped && moved(&xn) <= 1e-6 {
-            *x = xn;
-            sums.sse -= pred;
-            return Step::Done { passes: extra };
-        }
-        let an = accumulate_all(pr, metric, &xn, free, false);
-        extra += 1;
-        if an.sse.is_finite() && an.sse <= acc.sse {
-            let rel = (acc.sse - an.sse) / acc.sse.max(f64::MIN_POSITIVE);
-            let moved = moved(&xn);
-            // Nielsen's update: a step the model predicted well (gain ratio
-            // near 1) lowers the damping threefold, a poorer one less
-            let ratio = (acc.sse - an.sse) / pred;
-            let lower = (1.0 - (2.0 * ratio - 1.0).powi(3)).max(1.0 / 3.0);
-            *lambda = (*lambda * lower).max(1e-12);
-            *x = xn;
-            *sums = an;
-            return if rel > 1e-12 && moved > 1e-11 {
-                Step::Improved { passes: extra }
-            } else {
-                Step::Done { passes: extra - 1 }
+                acc.jtj.clone()
             };
+            let Some((set, delta)) = bounded_delta(&hessian, acc, ps, x, active, *lambda) else {
+                if corrected {
+                    corrected = false;
+                    secant.drop_for_good();
+                } else {
+                    *lambda *= 100.0;
+                }
+                continue;
+            };
+            // below 1e-15 of the error the fixed point is reached to working
+            // precision
+            let pred = predicted_gain(&acc.jtr, &hessian, &set, &delta);
+            if pred.is_nan() || pred <= 1e-15 * acc.sse {
+                if corrected {
+                    // a correction that predicts no gain is not trusted
+                    corrected = false;
+                    secant.drop_for_good();
+                    continue;
+                }
+                return Step::Done { passes: extra };
+            }
+            let mut xn = x.clone();
+            for (pi, &i) in set.iter().enumerate() {
+                let (lo, hi) = ps.bounds(i);
+                ps.set(&mut xn, i, (ps.get(x, i) + delta[pi]).clamp(lo, hi));
+            }
+            if xn == *x {
+                return Step::Done { passes: extra };
+            }
+            // A step whose predicted gain is below 1e-9 of the error, none
+            // of whose parameters hit a bound and none moves by more than
+            // 10⁻⁶ (relative), is deep in the quadratic regime: take it
+            // without a verifying pass. (A long step with a tiny predicted
+            // gain is not: a shape the data barely determine — ρs ≈ 0 — may
+            // jump far.)
+            let clamped = set
+                .iter()
+                .enumerate()
+                .any(|(pi, &i)| ps.get(&xn, i) != ps.get(x, i) + delta[pi]);
+            let moved = set
+                .iter()
+                .map(|&i| (ps.get(&xn, i) - ps.get(x, i)).abs() / (ps.get(x, i).abs() + 1e-3))
+                .fold(0.0, f64::max);
+            if pred < 1e-9 * acc.sse && !clamped && moved <= 1e-6 {
+                *x = xn;
+                sums.sse -= pred;
+                return Step::Done { passes: extra };
+            }
+            let rejected_on_screen = moved > SCREEN_MOVE
+                && self.rises_on_screen(x, &xn, pred / acc.sse, &mut screened_at);
+            let an = if rejected_on_screen {
+                None
+            } else {
+                extra += 1;
+                Some(accumulate_all(self.pr, self.metric, &xn, self.free, false))
+            };
+            if let Some(an) = an.filter(|an| an.sse.is_finite() && an.sse <= acc.sse) {
+                let rel = (acc.sse - an.sse) / acc.sse.max(f64::MIN_POSITIVE);
+                // Nielsen's update: a step the model predicted well (gain
+                // ratio near 1) lowers the damping threefold, a poorer one
+                // less
+                let ratio = (acc.sse - an.sse) / pred;
+                let lower = (1.0 - (2.0 * ratio - 1.0).powi(3)).max(1.0 / 3.0);
+                *lambda = (*lambda * lower).max(1e-12);
+                *x = xn;
+                *sums = an;
+                return if rel > 1e-12 && moved > 1e-11 {
+                    Step::Improved { passes: extra }
+                } else {
+                    Step::Done { passes: extra - 1 }
+                };
+            }
+            if corrected {
+                // the corrected model overshot: retry on JᵀWJ at this damping
+                corrected = false;
+                secant.drop_for_good();
+            } else {
+                *lambda = (*lambda * 10.0).max(damping_scale(&hessian, acc, &set));
+            }
         }
-        if corrected {
-            // the corrected model overshot: retry on JᵀWJ at this damping
-            corrected = false;
-            secant.drop_for_good();
-        } else {
-            *lambda = (*lambda * 10.0).max(damping_scale(&hessian, acc, &set));
-        }
+        // no decrease at any damping: the point is a minimum to working
+        // precision
+        Step::Done { passes: extra }
     }
-    // no decrease at any damping: the point is a minimum to working precision
-    Step::Done { passes: extra }
+
+    /// Whether the error on the screen rises from `x` (its error there kept
+    /// in `at_x` once computed) to `xn` by more than [`SCREEN_RISE`] allows
+    /// for a step that promises the share `gain`; false without a screen.
+    fn rises_on_screen(
+        &self,
+        x: &Solution,
+        xn: &Solution,
+        gain: f64,
+        at_x: &mut Option<f64>,
+    ) -> bool {
+        let Some(screen) = self.screen else {
+            return false;
+        };
+        let sse = |x: &Solution| {
+            self.screen_passes.set(self.screen_passes.get() + 1);
+            accumulate_all(screen, self.metric, x, self.free, false).sse
+        };
+        let before = *at_x.get_or_insert_with(|| sse(x));
+        let after = sse(xn);
+        !(after.is_finite() && after <= before * (1.0 + SCREEN_RISE + SCREEN_GAINS * gain))
+    }
 }
 
 /// The damping below which a step hardly differs from the undamped one:

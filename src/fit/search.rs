@@ -30,10 +30,44 @@ pub(crate) struct Found {
 }
 
 /// Settings of one search.
+#[derive(Clone)]
 pub(crate) struct SearchSettings {
     pub solver: SolverKind,
     pub scan_points: usize,
     pub max_iters: u64,
+    /// How closely the line searches locate a minimum.
+    pub precision: Precision,
+}
+
+/// How closely the search locates its minima: to the working precision of
+/// the search objective (the minimum itself), or to its basin only, where
+/// polishes on a subsample follow and decide between the basins (the
+/// re-linearised rounds of `log`: there the tight tolerances took a third
+/// more search iterations — glTF on the MERL table, 460 against 300 — for
+/// the same polished minima).
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Precision {
+    Exact,
+    Basin,
+}
+
+impl Precision {
+    /// Brent's relative and absolute tolerances on a line's parameter.
+    fn line_tolerance(self) -> (f64, f64) {
+        match self {
+            Precision::Exact => (1e-6, 1e-9),
+            Precision::Basin => (1e-3, 1e-6),
+        }
+    }
+
+    /// The share of the error below which a cycle of line searches is the
+    /// last.
+    fn cycle_gain(self) -> f64 {
+        match self {
+            Precision::Exact => 1e-12,
+            Precision::Basin => 1e-7,
+        }
+    }
 }
 
 /// The SSE of the search problem at coordinates `u`, with a penalty outside
@@ -234,7 +268,7 @@ fn coordinate_brent<M: FitModel>(
                 p.along(obj, space, &dir, 1.0, settings, trace)?;
             }
         }
-        if before - p.e <= 1e-12 * before {
+        if before - p.e <= settings.precision.cycle_gain() * before {
             break;
         }
     }
@@ -376,10 +410,10 @@ fn line_min<M: FitModel>(
             Ok(cost(self.obj, self.space, &(self.at)(*s)))
         }
     }
-    let res = Executor::new(
-        Line { obj, space, at },
-        BrentOpt::new(bracket.0, bracket.1).set_tolerance(1e-6, 1e-9),
-    )
+    let res = Executor::new(Line { obj, space, at }, {
+        let (rel, abs) = settings.precision.line_tolerance();
+        BrentOpt::new(bracket.0, bracket.1).set_tolerance(rel, abs)
+    })
     .configure(|s| s.max_iters(settings.max_iters))
     .add_observer(trace.clone(), ObserverMode::Always)
     .run()

@@ -7,10 +7,10 @@
 use super::assemble::{assemble, Fitted};
 use super::metric::Metric;
 use super::objective::{Axis, Objective, Refine, ShapeSpace};
-use super::polish::{polish, polish_from, Free, Polished};
+use super::polish::{polish, polish_from, Free, Polished, Run};
 use super::problem::{Problem, Solution, MAX_LOBES};
 use super::report::{FitErrors, FitReport};
-use super::search::{search, SearchSettings};
+use super::search::{search, Precision, SearchSettings};
 use super::trace::Trace;
 use crate::bases::{first_coefficient, mix_spec, shape_specs, FitModel, Fixed};
 use crate::models::{Material, ModelKind, ModelVisitor};
@@ -362,6 +362,7 @@ fn fit_options<M: FitModel + Into<Material>>(
         solver: config.solver,
         scan_points: config.scan_points,
         max_iters: config.max_iters,
+        precision: Precision::Exact,
     };
     let (u, others, mut iterations, searched_converged) = if space.axes.is_empty() {
         (Vec::new(), Vec::new(), 0, true)
@@ -403,7 +404,7 @@ fn fit_options<M: FitModel + Into<Material>>(
     } else {
         Upto::Table
     };
-    let mut polished = polish_best(&obj, config.metric, starts, &free, config, None, upto)
+    let mut polished = polish_best(&obj, starts, &free, config, None, upto)
         .ok_or_else(|| Error::Fit("no start for the polish".into()))?;
     if rounds {
         let search = Search {
@@ -422,8 +423,8 @@ fn fit_options<M: FitModel + Into<Material>>(
     if upto == Upto::Refine {
         polished = polish_on(
             &obj,
-            config.metric,
             &obj.problem,
+            table_screen(&obj),
             polished.x,
             &free,
             config,
@@ -509,9 +510,8 @@ fn fit_options<M: FitModel + Into<Material>>(
 /// polished on the intermediate subsample (`Objective::refine`): the whole
 /// table's polish then starts near its minimum and takes a few passes where
 /// it took up to 27 from the search's point (Ward–Dür on a MERL table).
-fn polish_best<M: FitModel>(
-    obj: &Objective<'_, M>,
-    metric: Metric,
+fn polish_best<'a, M: FitModel>(
+    obj: &Objective<'a, M>,
     starts: Vec<Solution>,
     free: &Free,
     config: &FitConfig,
@@ -519,11 +519,13 @@ fn polish_best<M: FitModel>(
     upto: Upto,
 ) -> Option<Polished> {
     // a subsample's polish is a start for the next, without its covariance
-    let on = |pr: &Problem<'_, M>, x: Solution| polish_on(obj, metric, pr, x, free, config, false);
-    let best_of = |pr: &Problem<'_, M>, starts: Vec<Solution>| {
+    let on = |pr: &Problem<'a, M>, screen, x: Solution| {
+        polish_on(obj, pr, screen, x, free, config, false)
+    };
+    let best_of = |pr: &Problem<'a, M>, screen, starts: Vec<Solution>| {
         starts
             .into_iter()
-            .map(|x| on(pr, x))
+            .map(|x| on(pr, screen, x))
             .min_by(|a, b| a.x.sse.total_cmp(&b.x.sse))
     };
     // a start that ends in the incumbent's basin on the subsample matches
@@ -532,11 +534,11 @@ fn polish_best<M: FitModel>(
     let beats = |p: &Polished, q: Option<&Polished>| {
         q.is_none_or(|q| p.x.sse < q.x.sse * (1.0 - CLEAR_GAIN))
     };
-    let screened = match &obj.scan {
+    let kept = match &obj.scan {
         Some(sub) if starts.len() > 1 || incumbent.is_some() => {
-            let best = best_of(sub, starts)?;
+            let best = best_of(sub, None, starts)?;
             if let Some(inc) = incumbent {
-                if !beats(&best, Some(&on(sub, inc.x.clone()))) {
+                if !beats(&best, Some(&on(sub, None, inc.x.clone()))) {
                     return None;
                 }
             }
@@ -546,12 +548,11 @@ fn polish_best<M: FitModel>(
     };
     if upto == Upto::Refine {
         if let Some(mid) = obj.refine() {
-            return best_of(mid, screened).filter(|p| beats(p, incumbent));
+            return best_of(mid, obj.scan.as_ref(), kept).filter(|p| beats(p, incumbent));
         }
     }
-    screened
-        .into_iter()
-        .map(|x| polish_table(obj, metric, x, free, config))
+    kept.into_iter()
+        .map(|x| polish_table(obj, x, free, config))
         .min_by(|a, b| a.x.sse.total_cmp(&b.x.sse))
         .filter(|p| beats(p, incumbent))
 }
@@ -570,35 +571,43 @@ const FAR_GAIN: f64 = 1e-5;
 /// subsample first, where the table has one.
 fn polish_table<M: FitModel>(
     obj: &Objective<'_, M>,
-    metric: Metric,
     x: Solution,
     free: &Free,
     config: &FitConfig,
 ) -> Polished {
+    let table = &obj.problem;
     if obj.refine.is_none() {
-        return polish_on(obj, metric, &obj.problem, x, free, config, true);
+        return polish_on(obj, table, table_screen(obj), x, free, config, true);
     }
-    let first = super::polish::Probe::new(&obj.problem, metric, &x, free);
-    count_passes(obj, &obj.problem, 1);
+    let first = super::polish::Probe::new(table, config.metric, &x, free);
+    count_passes(obj, table, 1);
     if first.gain() <= FAR_GAIN {
-        let first = first.into_pass();
-        let p = polish_from(
-            &obj.problem,
-            metric,
-            x,
-            free,
-            config.polish_iters,
-            true,
-            first,
-        );
-        count_passes(obj, &obj.problem, p.passes - 1);
+        let run = Run {
+            max_iter: config.polish_iters,
+            covariance: true,
+            screen: table_screen(obj),
+        };
+        let p = polish_from(table, config.metric, x, free, &run, first.into_pass());
+        count_passes(obj, table, p.passes - 1);
+        if let Some(screen) = run.screen {
+            count_passes(obj, screen, p.screen_passes);
+        }
         return p;
     }
     let x = match obj.refine() {
-        Some(mid) => polish_on(obj, metric, mid, x, free, config, false).x,
+        Some(mid) => polish_on(obj, mid, obj.scan.as_ref(), x, free, config, false).x,
         None => x, // (not reached: the table has the subsample)
     };
-    polish_on(obj, metric, &obj.problem, x, free, config, true)
+    polish_on(obj, table, table_screen(obj), x, free, config, true)
+}
+
+/// The screen of a polish on the whole table (see [`Run::screen`]): the
+/// largest of its subsamples drawn so far.
+fn table_screen<'s, 'a, M: FitModel>(obj: &'s Objective<'a, M>) -> Option<&'s Problem<'a, M>> {
+    obj.refine
+        .as_ref()
+        .and_then(|r| r.drawn.get())
+        .or(obj.scan.as_ref())
 }
 
 /// Where [`polish_best`] stops: on the whole table, or on the intermediate
@@ -609,20 +618,29 @@ enum Upto {
     Refine,
 }
 
-/// The polish of `x` on `pr` (the table or one of its subsamples), its
-/// passes added to the objective's by their share of the table; with
-/// `covariance`, its standard errors too.
-fn polish_on<M: FitModel>(
-    obj: &Objective<'_, M>,
-    metric: Metric,
-    pr: &Problem<'_, M>,
+/// The polish of `x` on `pr` (the table or one of its subsamples) with
+/// `screen` (a smaller subsample, see [`Run::screen`]), its passes added to
+/// the objective's by their share of the table; with `covariance`, its
+/// standard errors too.
+fn polish_on<'a, M: FitModel>(
+    obj: &Objective<'a, M>,
+    pr: &Problem<'a, M>,
+    screen: Option<&Problem<'a, M>>,
     x: Solution,
     free: &Free,
     config: &FitConfig,
     covariance: bool,
 ) -> Polished {
-    let p = polish(pr, metric, x, free, config.polish_iters, covariance);
+    let run = Run {
+        max_iter: config.polish_iters,
+        covariance,
+        screen,
+    };
+    let p = polish(pr, config.metric, x, free, &run);
     count_passes(obj, pr, p.passes);
+    if let Some(screen) = screen {
+        count_passes(obj, screen, p.screen_passes);
+    }
     p
 }
 
@@ -674,7 +692,13 @@ impl<M: FitModel> Search<'_, '_, M> {
             let sobj = self
                 .obj
                 .on(linearised_at(base, self.config.metric, &best.x));
-            let found = search(&sobj, self.space, self.settings, self.trace)?;
+            // its minima are polished on a subsample next: their basins are
+            // what the search must find
+            let basin = SearchSettings {
+                precision: Precision::Basin,
+                ..self.settings.clone()
+            };
+            let found = search(&sobj, self.space, &basin, self.trace)?;
             iterations += found.iterations;
             let before = best.x.sse;
             let starts = std::iter::once(found.u)
@@ -683,7 +707,6 @@ impl<M: FitModel> Search<'_, '_, M> {
                 .collect();
             if let Some(p) = polish_best(
                 self.obj,
-                self.config.metric,
                 starts,
                 self.free,
                 self.config,
