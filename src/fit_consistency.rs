@@ -536,6 +536,66 @@ mod polish_sums {
                 assert_eq!(sa.ba, sb.ba);
                 assert_eq!(sa.bb, sb.bb);
                 assert_eq!(sa.reg, sb.reg);
+                assert_eq!(sa.errors, sb.errors);
+            }
+        }
+    }
+
+    /// The covariance pass's error sums give the error measures of the
+    /// separate error pass ([`Problem::errors`]) at the same point, for
+    /// every metric: on an RGB table with a mix (Cook–Torrance's F0), uneven
+    /// weights with zeros among them, and a point off the table's optimum.
+    #[test]
+    fn covariance_pass_errors_equal_the_error_pass() {
+        use crate::bases::{FitModel, Fixed};
+        use crate::models::CookTorrance;
+        let truth = Material::from_args(
+            "cook-torrance",
+            "rho_d=0.1:0.2:0.3,rho_s=0.5:0.4:0.3,m=0.2,f0=0.1",
+        )
+        .unwrap();
+        let config = SynthConfig {
+            samples: 6000,
+            seed: 11,
+            ..Default::default()
+        };
+        let full = synthesize(&truth, &config).unwrap();
+        // every row, weights 0, 0.5, …, 2 in turn
+        let idx: Vec<usize> = (0..full.len()).collect();
+        let scale: Vec<f64> = idx.iter().map(|k| 0.5 * (k % 5) as f64).collect();
+        let s = full.select_weighted(&idx, &scale);
+        let opts = CookTorrance::options(&Fixed::default()).unwrap();
+        let space =
+            crate::fit::solve::shape_space::<CookTorrance>(&FitConfig::default(), 1).unwrap();
+        let free = Free {
+            rho_d: vec![true; 3],
+            rho_s: vec![vec![true; 3]],
+            space,
+            mix: true,
+        };
+        let x = Solution {
+            rho_d: vec![0.12, 0.18, 0.33],
+            rho_s: vec![vec![0.45, 0.5, 0.2]],
+            shape: vec![vec![0.27]],
+            mix: vec![0.06; 3],
+            sse: 0.0,
+        };
+        for metric in [Metric::L2, Metric::Cosine, Metric::Log, Metric::Relative] {
+            let pr = Problem::<CookTorrance>::new(&s, metric, opts, 1);
+            let pass = accumulate_all(&pr, metric, &x, &free, true);
+            let got = crate::fit::FitErrors::from_sums(pass.cov.unwrap().errors);
+            let want = pr.errors(metric, &x);
+            for (name, g, w) in [
+                ("metric_rmse", got.metric_rmse, want.metric_rmse),
+                ("rmse", got.rmse, want.rmse),
+                ("relative_rmse", got.relative_rmse, want.relative_rmse),
+                ("max_abs", got.max_abs, want.max_abs),
+            ] {
+                assert!(w > 0.0, "{metric:?} {name}: the point must miss the table");
+                assert!(
+                    (g - w).abs() <= 1e-12 * w,
+                    "{metric:?} {name}: {g:e} from the covariance pass, {w:e} from the error pass"
+                );
             }
         }
     }

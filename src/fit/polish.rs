@@ -105,6 +105,10 @@ pub(crate) struct CovSums {
     /// over the samples with R = 0 (which rule out multiplicative noise when
     /// it is not 0).
     pub reg: [f64; 6],
+    /// The sums of the fit's error measures at the point (see
+    /// [`super::FitErrors::from_sums`]), which the covariance pass visits
+    /// every sample for anyway.
+    pub errors: [f64; 5],
 }
 
 fn accumulate<M: FitModel>(
@@ -146,6 +150,7 @@ struct CovBlocks<'b, const QN: usize> {
     ba: &'b [[[f64; QN]; QN]],
     bb: &'b [[[f64; QN]; QN]],
     reg: [f64; 6],
+    errors: [f64; 5],
 }
 
 /// The per-channel blocks (upper triangles) of JᵀWJ and JᵀWr placed into
@@ -165,6 +170,7 @@ fn assemble_acc<const QN: usize>(
         ba: DMatrix::<f64>::zeros(p, p),
         bb: DMatrix::<f64>::zeros(p, p),
         reg: c.reg,
+        errors: c.errors,
     });
     for c in 0..lay.nc {
         let idx = lay.row(c);
@@ -238,6 +244,9 @@ fn accumulate_lanes<M: FitModel, const QN: usize, const COV: bool>(
                 };
                 let (r, jv) = group_rows::<QN>(&lay, free, x, c, &stage, i0, &b0);
                 let (res, dres) = residuals(metric, &r, &y, &ci, pr.floor);
+                if COV {
+                    moments.add_errors(&w, &r, &y);
+                }
                 sum.add::<COV>(&mut moments, &w, &res, &dres, &r, jv);
             }
         }
@@ -354,12 +363,31 @@ struct LaneSums<const QN: usize> {
     bb: [[[f64; LANES]; QN]; QN],
 }
 
-/// The per-lane sums shared by the channels: Σ w m² and the covariance
-/// pass's noise-model moments (see [`CovSums::reg`]).
+/// The per-lane sums shared by the channels: Σ w m², and the covariance
+/// pass's noise-model moments (see [`CovSums::reg`]) and error sums Σ w e²,
+/// Σ w y², Σ w, max |e| with e = R − y (see [`CovSums::errors`]).
 #[derive(Default)]
 struct Moments {
     sse: [f64; LANES],
     reg: [[f64; LANES]; 6],
+    err: [[f64; LANES]; 4],
+}
+
+impl Moments {
+    /// Adds one group of lanes' error sums: weights `w`, model values `r`,
+    /// data `y` (rows of weight 0 left out).
+    #[inline(always)]
+    fn add_errors(&mut self, w: &[f64; LANES], r: &[f64; LANES], y: &[f64; LANES]) {
+        for lane in 0..LANES {
+            let keep = w[lane] != 0.0;
+            let e = if keep { r[lane] - y[lane] } else { 0.0 };
+            let yl = if keep { y[lane] } else { 0.0 };
+            self.err[0][lane] += w[lane] * e * e;
+            self.err[1][lane] += w[lane] * yl * yl;
+            self.err[2][lane] += w[lane];
+            self.err[3][lane] = self.err[3][lane].max(e.abs());
+        }
+    }
 }
 
 impl<const QN: usize> LaneSums<QN> {
@@ -458,6 +486,13 @@ fn finish_lanes<const QN: usize, const COV: bool>(
         ba: &ba,
         bb: &bb,
         reg: std::array::from_fn(|i| lane_sum(&mo.reg[i])),
+        errors: [
+            lane_sum(&mo.sse),
+            lane_sum(&mo.err[0]),
+            lane_sum(&mo.err[1]),
+            lane_sum(&mo.err[2]),
+            mo.err[3].iter().fold(0.0, |a: f64, &b| a.max(b)),
+        ],
     });
     assemble_acc::<QN>(lay, &blocks, &rhs, lane_sum(&mo.sse), cov)
 }
@@ -535,6 +570,7 @@ pub(crate) fn accumulate_all<M: FitModel>(
             for i in 0..6 {
                 s.reg[i] += t.reg[i];
             }
+            s.errors = super::FitErrors::add_sums(s.errors, t.errors);
         }
         a
     };
@@ -574,6 +610,9 @@ pub(crate) struct Polished {
     pub jtj: DMatrix<f64>,
     /// The noise model behind the standard errors.
     pub noise: Option<Noise>,
+    /// The error measures at `x`, from the covariance pass (`None` without
+    /// one).
+    pub errors: Option<super::FitErrors>,
 }
 
 /// The parameter accessors of the layout.
@@ -788,14 +827,18 @@ pub(crate) fn polish_from<'a, M: FitModel>(
             }
         }
     }
-    let (std_err, noise, jtj) = if run.covariance {
+    let (std_err, noise, jtj, errors) = if run.covariance {
         // the covariance pass at the final point, over every sample
         let final_pass = accumulate_all(pr, metric, &x, free, true);
         passes += 1;
         let (std_err, noise) = sandwich(pr, &steps.ps, &x, &final_pass);
-        (std_err, noise, final_pass.jtj)
+        let errors = final_pass
+            .cov
+            .as_ref()
+            .map(|c| super::FitErrors::from_sums(c.errors));
+        (std_err, noise, final_pass.jtj, errors)
     } else {
-        (vec![None; p], None, acc.jtj.clone())
+        (vec![None; p], None, acc.jtj.clone(), None)
     };
     acc.sse = acc.sse.max(0.0);
     x.sse = acc.sse;
@@ -807,6 +850,7 @@ pub(crate) fn polish_from<'a, M: FitModel>(
         std_err,
         jtj,
         noise,
+        errors,
     }
 }
 

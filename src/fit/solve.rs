@@ -432,7 +432,10 @@ fn fit_options<M: FitModel + Into<Material>>(
         );
         trace.push(polished.x.sse);
     }
-    let error = obj.problem.errors(config.metric, &polished.x);
+    // (the final polish's covariance pass has summed them)
+    let error = polished
+        .errors
+        .unwrap_or_else(|| obj.problem.errors(config.metric, &polished.x));
     trace.finish(error.metric_rmse);
     let solver = if space.axes.is_empty() {
         SolverKind::Linear
