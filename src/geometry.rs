@@ -79,6 +79,19 @@ pub fn mirror(s: DVec3, n: DVec3) -> DVec3 {
     -s + 2.0 * s.dot(n) / nn * n
 }
 
+/// The unit half vector of two directions above the horizon (so that
+/// their sum is not 0): the sum rescaled first when its squared length would
+/// underflow (a grazing mirror pair), then normalised with one division.
+#[inline(always)]
+#[must_use]
+pub fn unit_half(wi: DVec3, wv: DVec3) -> DVec3 {
+    let mut hs = wi + wv;
+    if hs.length_squared() < 1e-200 {
+        hs /= hs.abs().max_element();
+    }
+    hs * (1.0 / hs.length())
+}
+
 /// The halfway vector h = (s + v)/|s + v|, or `None` when s = −v.
 #[inline]
 #[must_use]
@@ -170,6 +183,22 @@ mod tests {
         let ct: f64 = rng.random_range(1e-6..1.0);
         let phi: f64 = rng.random_range(0.0..TAU);
         spherical_to_dir(ct.acos(), phi)
+    }
+
+    #[test]
+    fn unit_half_is_the_normalised_sum_even_at_a_grazing_mirror_pair() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        for _ in 0..1000 {
+            let (wi, wv) = (random_upper(&mut rng), random_upper(&mut rng));
+            let (h, want) = (unit_half(wi, wv), (wi + wv).normalize());
+            assert!((h - want).length() < 4e-16, "{wi} {wv}: {h} vs {want}");
+        }
+        // the sum's squared length underflows: (1e-170)² = 0 in f64
+        for z in [1e-170, 1e-300, 5e-324] {
+            let (wi, wv) = (DVec3::new(1.0, 0.0, z), DVec3::new(-1.0, 0.0, z));
+            let h = unit_half(wi, wv);
+            assert_eq!(h, DVec3::Z, "z = {z:e}");
+        }
     }
 
     #[test]

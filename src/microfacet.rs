@@ -163,10 +163,12 @@ impl HalfGeom {
                 inv_c4: 0.0,
             };
         }
+        // one division per pair (the batched loops are bound by them)
+        let inv_c2 = 1.0 / c2;
         HalfGeom {
             cos_h,
-            tan2_h: (1.0 - c2).max(0.0) / c2,
-            inv_c4: 1.0 / c4,
+            tan2_h: (1.0 - c2).max(0.0) * inv_c2,
+            inv_c4: inv_c2 * inv_c2,
         }
     }
 }
@@ -296,9 +298,11 @@ impl Masking {
                 if v_h <= 0.0 {
                     return 0.0;
                 }
-                // min(1, 2(n·h)(n·v)/(v·h), 2(n·h)(n·l)/(v·h)) / (4 cos θi cos θv)
-                let k = cos_h / (2.0 * v_h);
-                (0.25 / cos_i / cos_v).min(k / cos_i).min(k / cos_v)
+                // min(1, 2(n·h)(n·v)/(v·h), 2(n·h)(n·l)/(v·h)) / (4 cos θi cos θv),
+                // with three divisions
+                let (inv_i, inv_v) = (1.0 / cos_i, 1.0 / cos_v);
+                let k = cos_h * (0.5 / v_h);
+                (0.25 * inv_i * inv_v).min(k * inv_i).min(k * inv_v)
             }
             // G1(i) G1(v) / (4 ci cv) = 1 / (4 (ci + Li)(cv + Lv))
             Masking::Smith => {

@@ -535,14 +535,8 @@ impl FitModel for CookTorrance {
 
     #[inline(always)]
     fn geom(o: &CtOptions, wi: DVec3, wv: DVec3) -> CtGeom {
-        let mut hs = wi + wv;
-        if hs.length_squared() < 1e-200 {
-            // a grazing mirror pair: rescale before normalising so the
-            // squared length does not underflow
-            hs /= hs.abs().max_element();
-        }
-        // both z > 0 (the caller's contract), so |hs| > 0
-        let h = hs / hs.length();
+        // both z > 0 (the caller's contract), so the sum is not 0
+        let h = crate::geometry::unit_half(wi, wv);
         let v_h = wv.dot(h).clamp(0.0, 1.0);
         let fr = match o.fresnel {
             FresnelAt::Schlick => (1.0 - v_h).powi(5),

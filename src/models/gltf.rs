@@ -410,12 +410,8 @@ impl FitModel for Gltf {
 
     #[inline]
     fn geom(_: &GltfOptions, wi: DVec3, wv: DVec3) -> GltfGeom {
-        let mut hs = wi + wv;
-        if hs.length_squared() < 1e-200 {
-            hs /= hs.abs().max_element();
-        }
-        // both z > 0 (the caller's contract), so |hs| > 0
-        let h = hs / hs.length();
+        // both z > 0 (the caller's contract), so the sum is not 0
+        let h = crate::geometry::unit_half(wi, wv);
         let v_h = wv.dot(h).abs().min(1.0);
         GltfGeom {
             h: HalfGeom::new(h.z),
