@@ -733,3 +733,68 @@ fn ggx_grazing_retro_reflection_keeps_its_tail() {
         assert_rel(r, want, 1e-6, &format!("{g:?} grazing retro"));
     }
 }
+
+/// Cook–Torrance's batched evaluation runs in chunks of 256 pairs: over
+/// many chunks (3001 pairs, the last chunk partial) mixing pairs above,
+/// at and below the horizon, it equals the per-pair evaluation for every
+/// distribution, masking and Fresnel term, and with ρs = 0.
+#[test]
+fn cook_torrance_batch_over_many_chunks_equals_per_pair() {
+    use brdfkit::brdf::DirectionPairs;
+    let n = 3001;
+    // θ over [0, 1.7] rad (beyond π/2: below the horizon), golden-ratio φ
+    let golden = 0.618_033_988_749_895;
+    let angle = |k: usize, a: f64| ((k as f64 * a) % 1.0) * 1.7;
+    let phase = |k: usize, a: f64| ((k as f64 * golden + a) % 1.0) * 2.0 * PI;
+    let ti: Vec<f64> = (0..n).map(|k| angle(k, 0.377)).collect();
+    let tv: Vec<f64> = (0..n).map(|k| angle(k, 0.713)).collect();
+    let pi: Vec<f64> = (0..n).map(|k| phase(k, 0.1)).collect();
+    let pv: Vec<f64> = (0..n).map(|k| phase(k, 0.6)).collect();
+    let pairs = DirectionPairs::from_angles(&ti, &pi, &tv, &pv);
+    let builder = |rho_s: f64, d, g| {
+        CookTorrance::builder(Spectrum::Constant(0.2), Spectrum::Constant(rho_s), 0.15)
+            .distribution(d)
+            .masking(g)
+    };
+    let mut materials = Vec::new();
+    for d in [Distribution::Beckmann, Distribution::Ggx] {
+        for g in [Masking::Vcavity, Masking::Smith, Masking::SmithCorrelated] {
+            materials.push(
+                builder(0.7, d, g)
+                    .schlick(Spectrum::Constant(0.04))
+                    .unwrap(),
+            );
+            materials.push(
+                builder(0.7, d, g)
+                    .dielectric(Spectrum::Constant(1.5))
+                    .unwrap(),
+            );
+            materials.push(
+                builder(0.7, d, g)
+                    .conductor(Spectrum::Constant(0.2), Spectrum::Constant(3.0))
+                    .unwrap(),
+            );
+        }
+    }
+    let no_lobe = builder(0.0, Distribution::Beckmann, Masking::Vcavity);
+    materials.push(no_lobe.schlick(Spectrum::Constant(0.04)).unwrap());
+    let (mut below, mut lobe) = (0, 0);
+    for m in &materials {
+        let mut out = vec![f64::NAN; n];
+        m.eval_batch(550.0, pairs.as_ref(), &mut out);
+        for (k, &o) in out.iter().enumerate() {
+            let s = m.eval_dir(550.0, pairs.wi(k), pairs.wv(k));
+            assert!(
+                (o - s).abs() <= 1e-13 * s.abs() || o == s,
+                "{m:?} pair {k}: batch {o:e}, per pair {s:e}"
+            );
+            below += usize::from(s == 0.0);
+            lobe += usize::from(s > 0.2 / PI * 1.01);
+        }
+    }
+    // the pairs cover both sides of the horizon and the lobe
+    assert!(
+        below > 1000 && lobe > 1000,
+        "{below} zero, {lobe} in the lobe"
+    );
+}

@@ -711,11 +711,39 @@ impl Brdf for CookTorrance {
         let (kd, ks) = (self.rho_d.at(lambda_nm), self.rho_s.at(lambda_nm));
         let out = &mut out[..n];
         // compiled with the wider vector instructions where the CPU has them
+        // `eval_pair`'s arithmetic in two loops per chunk of pairs: the
+        // geometry (with its branches), then the lobe and the sum, a loop
+        // simple enough for the compiler to vectorise (one loop of both
+        // did not: 33–37 against 42–43 M pairs/s in `cargo bench --bench
+        // models`). A pair below the horizon gives 0 and a zero ρs skips
+        // the lobe, as in `eval_pair`.
         crate::simd::wide(
             #[inline(always)]
             move || {
-                for (k, v) in out.iter_mut().enumerate() {
-                    *v = eval_pair::<CookTorrance>(&o, &p, kd, ks, f0, pairs.wi(k), pairs.wv(k));
+                const CHUNK: usize = 256;
+                let mut geo = [CtGeom::default(); CHUNK];
+                let mut above = [false; CHUNK];
+                let diffuse = kd * crate::geometry::INV_PI;
+                for (c, chunk) in out.chunks_mut(CHUNK).enumerate() {
+                    let s = c * CHUNK;
+                    for i in 0..chunk.len() {
+                        let (wi, wv) = (pairs.wi(s + i), pairs.wv(s + i));
+                        above[i] = !(wi.z <= 0.0 || wv.z <= 0.0);
+                        geo[i] = if above[i] {
+                            <CookTorrance as FitModel>::geom(&o, wi, wv)
+                        } else {
+                            CtGeom::default()
+                        };
+                    }
+                    for (i, v) in chunk.iter_mut().enumerate() {
+                        let r = if ks == 0.0 {
+                            diffuse
+                        } else {
+                            let [a, b] = <CookTorrance as FitModel>::lobe(&o, &geo[i], &p);
+                            diffuse + ks * (a + f0 * b)
+                        };
+                        *v = if above[i] { r } else { 0.0 };
+                    }
                 }
             },
         );
