@@ -712,11 +712,11 @@ impl Brdf for CookTorrance {
         let out = &mut out[..n];
         // compiled with the wider vector instructions where the CPU has them
         // `eval_pair`'s arithmetic in two loops per chunk of pairs: the
-        // geometry (with its branches), then the lobe and the sum, a loop
-        // simple enough for the compiler to vectorise (one loop of both
-        // did not: 33–37 against 42–43 M pairs/s in `cargo bench --bench
-        // models`). A pair below the horizon gives 0 and a zero ρs skips
-        // the lobe, as in `eval_pair`.
+        // geometry (with its branches), then the lobe and the sum. Both
+        // stay scalar, but two short loop bodies schedule better than one
+        // long one, which spilled registers (default terms: 37 → 42 M
+        // pairs/s in `cargo bench --bench models`). A pair below the
+        // horizon gives 0 and a zero ρs skips the lobe, as in `eval_pair`.
         crate::simd::wide(
             #[inline(always)]
             move || {
