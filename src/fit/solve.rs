@@ -591,10 +591,8 @@ fn polish_table<M: FitModel>(
             screen: table_screen(obj),
         };
         let p = polish_from(table, config.metric, x, free, &run, first.into_pass());
-        count_passes(obj, table, p.passes - 1);
-        if let Some(screen) = run.screen {
-            count_passes(obj, screen, p.screen_passes);
-        }
+        // (the probe's pass, counted above, is the polish's first)
+        count_polish(obj, table, run.screen, &p, 1);
         return p;
     }
     let x = match obj.refine() {
@@ -640,11 +638,24 @@ fn polish_on<'a, M: FitModel>(
         screen,
     };
     let p = polish(pr, config.metric, x, free, &run);
-    count_passes(obj, pr, p.passes);
+    count_polish(obj, pr, screen, &p, 0);
+    p
+}
+
+/// Adds the passes of the polish `p` on `pr` with `screen`, less `counted`
+/// passes over `pr` already added, to the objective's (see
+/// [`count_passes`]).
+fn count_polish<'a, M: FitModel>(
+    obj: &Objective<'a, M>,
+    pr: &Problem<'a, M>,
+    screen: Option<&Problem<'a, M>>,
+    p: &Polished,
+    counted: u64,
+) {
+    count_passes(obj, pr, p.passes - counted);
     if let Some(screen) = screen {
         count_passes(obj, screen, p.screen_passes);
     }
-    p
 }
 
 /// Adds `passes` over `pr` to the objective's passes over the whole table,
