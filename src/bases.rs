@@ -23,7 +23,7 @@
 //! This module sits below both `models/` and `fit/`: models implement the
 //! trait, the fitter is generic over it.
 
-use crate::brdf::Brdf;
+use crate::brdf::{Brdf, DirectionPairs};
 use crate::models::params::{Params, Value};
 use crate::{Error, Result, Spectrum};
 use glam::DVec3;
@@ -462,6 +462,30 @@ fn typed(spec: &'static ParamSpec, v: &Value) -> Result<FixedValue> {
     Ok(out)
 }
 
+/// `out[i] = geom(ωi, ωv)` of pair `start + i` of `p`, in a loop over
+/// slices of exactly `out.len()` (no bounds check inside it, so that a
+/// branch-free `geom` vectorises).
+///
+/// # Panics
+/// When `p` has fewer than `start + out.len()` pairs.
+#[inline(always)]
+pub fn geoms_with<G>(
+    p: &DirectionPairs,
+    start: usize,
+    out: &mut [G],
+    geom: impl Fn(DVec3, DVec3) -> G,
+) {
+    let r = start..start + out.len();
+    let (ix, iy, iz) = (&p.wi_x[r.clone()], &p.wi_y[r.clone()], &p.wi_z[r.clone()]);
+    let (vx, vy, vz) = (&p.wv_x[r.clone()], &p.wv_y[r.clone()], &p.wv_z[r]);
+    for (i, g) in out.iter_mut().enumerate() {
+        *g = geom(
+            DVec3::new(ix[i], iy[i], iz[i]),
+            DVec3::new(vx[i], vy[i], vz[i]),
+        );
+    }
+}
+
 /// A model as the fitter sees it: the parameter table, the per-pair
 /// geometry, the per-shape preparation and the lobe that combines them.
 ///
@@ -516,6 +540,26 @@ pub trait FitModel: Brdf + Clone + Sized + 'static {
     /// The geometry of a pair with both directions strictly above the
     /// horizon.
     fn geom(opts: &Self::Options, wi: DVec3, wv: DVec3) -> Self::Geom;
+
+    /// [`FitModel::geom`] of the pairs `start..start + out.len()` of `p`
+    /// into `out`, for the fitter's set-up: every pair, those below the
+    /// horizon included (their values are replaced; `geom` must not panic
+    /// there). The default is the loop of [`geoms_with`] over `geom`. A model
+    /// whose options choose between formulas overrides it to make that
+    /// choice once, outside the loop: read inside it, the choice is a branch
+    /// the compiler does not move out, and the loop stays scalar (Phong's
+    /// lobe on a 1M-row table: 15.6 ms scalar, 4.7 ms with it chosen
+    /// outside).
+    #[inline(always)]
+    fn geoms(opts: &Self::Options, p: &DirectionPairs, start: usize, out: &mut [Self::Geom]) {
+        geoms_with(
+            p,
+            start,
+            out,
+            #[inline(always)]
+            |wi, wv| Self::geom(opts, wi, wv),
+        );
+    }
 
     /// The per-shape constants for shape values `shape` (in the order of the
     /// table's [`Role::Shape`] rows).

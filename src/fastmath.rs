@@ -19,6 +19,8 @@ const LN2_HI: f64 = 0.693_147_180_369_123_8; // bits 0x3fe62e42fee00000 (fdlibm)
 const LN2_LO: f64 = 1.908_214_929_270_587_7e-10; // bits 0x3dea39ef35793c76
 /// 1.5·2^52: adding it rounds to an integer held in the low mantissa bits.
 const SHIFTER: f64 = 6_755_399_441_055_744.0;
+/// 2^52: an integer below 2^52 in its mantissa bits reads 2^52 + that integer.
+const EXP_SHIFTER: f64 = 4_503_599_627_370_496.0;
 
 /// e^x, vectorisable, accurate to ~1 ulp on [−708, 709]; see the module docs.
 #[inline(always)]
@@ -78,11 +80,14 @@ pub fn exp(x: f64) -> f64 {
 pub fn ln(x: f64) -> f64 {
     let xc = x.max(f64::MIN_POSITIVE);
     let bits = xc.to_bits();
-    let e = ((bits >> 52) & 0x7ff) as i64 - 1023;
+    // the biased exponent as a float without an integer conversion (AVX2
+    // has no packed i64 → f64; `as f64` made the callers' loops scalar):
+    // its bits below 2^52's exponent read 2^52 + biased exponent
+    let e = f64::from_bits(EXP_SHIFTER.to_bits() | (bits >> 52)) - (EXP_SHIFTER + 1023.0);
     let m = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000);
     let big = m > std::f64::consts::SQRT_2;
     let m = if big { 0.5 * m } else { m };
-    let e = (if big { e + 1 } else { e }) as f64;
+    let e = if big { e + 1.0 } else { e };
     let s = (m - 1.0) / (m + 1.0);
     let s2 = s * s;
     // Σ s2^i / (2i + 1), i = 0..11 (Estrin's form, as in `exp`)

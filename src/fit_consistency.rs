@@ -350,7 +350,7 @@ mod problem_sums {
         let yy: f64 = (end..pr.len()).map(|k| w[k] * pr.y[0][k].powi(2)).sum();
         for rd in [0.3, 0.3 + 1e-9, 0.3 - 1e-6, 0.31] {
             let want: f64 = (end..pr.len())
-                .map(|k| w[k] * (rd * pr.b0[k] - pr.y[0][k]).powi(2))
+                .map(|k| w[k] * (rd * pr.b0(k) - pr.y[0][k]).powi(2))
                 .sum();
             let t = sums[0];
             let d = rd - reference[0];
@@ -400,6 +400,12 @@ mod problem_sums {
         }
         assert_eq!(bucket_of(0.0), 0);
         assert_eq!(bucket_of(f64::INFINITY), BUCKETS + 1);
+        // the ends, which the branch-free form reaches by selects
+        assert_eq!(bucket_of(f64::NAN), BUCKETS + 1);
+        assert_eq!(bucket_of(-1.0), 0);
+        assert_eq!(bucket_of(f64::MIN_POSITIVE / 8.0), 0);
+        assert_eq!(bucket_of(1e300), BUCKETS);
+        assert_eq!(bucket_of(f64::MAX), BUCKETS);
         // a bucket counted inactive at sharpness s holds only reach > 50/s
         for s in [1.0, 10.0, 1e3, 1e6, 1e8] {
             let b = first_inactive_bucket(s);

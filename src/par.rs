@@ -22,6 +22,22 @@ where
     (0..n).map(f).collect()
 }
 
+/// `(a(), b())`, the two run in parallel when the `parallel` feature is on.
+pub fn join<RA, RB>(a: impl FnOnce() -> RA + Send, b: impl FnOnce() -> RB + Send) -> (RA, RB)
+where
+    RA: Send,
+    RB: Send,
+{
+    #[cfg(feature = "parallel")]
+    {
+        rayon::join(a, b)
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        (a(), b())
+    }
+}
+
 /// `(0..n).map(f).collect()` with one task per item (in parallel when the
 /// `parallel` feature is on): for a few heavy items, such as the albedo
 /// quadratures of a report.

@@ -236,7 +236,11 @@ fn accumulate_lanes<M: FitModel, const QN: usize, const COV: bool>(
                 let rows = s + i0..s + (i0 + LANES).min(len);
                 let w = lanes_of(&pr.wt, rows.clone(), 0.0);
                 let y = lanes_of(&pr.y[c], rows.clone(), 0.0);
-                let b0 = lanes_of(&pr.b0, rows.clone(), 0.0);
+                // (the missing lanes of a partial group get 0)
+                let mut b0 = [0.0; LANES];
+                for (b, k) in b0.iter_mut().zip(rows.clone()) {
+                    *b = pr.b0(k);
+                }
                 let ci = if pr.cos_i.is_empty() {
                     [1.0; LANES]
                 } else {

@@ -46,8 +46,9 @@ pub(crate) struct Problem<'a, M: FitModel> {
     pub mix: bool,
     /// The model's geometry per sample (problem order).
     pub geo: Vec<M::Geom>,
-    /// 1/π above the horizon, 0 on it (problem order).
-    pub b0: Vec<f64>,
+    /// The first row below the horizon (they are sorted last): the diffuse
+    /// basis b0 is 1/π before it and 0 from it on (see [`Problem::b0`]).
+    pub above: usize,
     /// Values per channel (problem order).
     pub y: Vec<Vec<f64>>,
     /// The table's weights (problem order).
@@ -117,7 +118,10 @@ pub(crate) const BELOW: usize = BUCKETS + 2;
 struct Sorted<G> {
     /// The model's geometry in the sorted order.
     geo: Vec<G>,
+    /// The columns given to [`sort_rows`], in the sorted order.
+    columns: Vec<Vec<f64>>,
     /// The table row of each sorted row.
+    #[cfg(test)]
     order: Vec<usize>,
     /// The start of each key 0..=[`BELOW`] in the sorted order, and the
     /// number of rows at the end.
@@ -146,33 +150,37 @@ fn block<M: FitModel>(
     start: usize,
     len: usize,
 ) -> Block<M::Geom> {
-    let mut geo: Vec<M::Geom> = if M::HAS_LOBE {
-        (start..start + len)
-            .map(|k| M::geom(opts, p.wi(k), p.wv(k)))
-            .collect()
-    } else {
-        vec![M::Geom::default(); len]
-    };
-    let key = (0..len)
-        .map(|i| {
-            let k = start + i;
-            // (the keys are at most BELOW = 270, well inside u16)
-            if !(p.wi_z[k] > 0.0 && p.wv_z[k] > 0.0) {
-                geo[i] = M::Geom::default();
-                BELOW as u16
-            } else if M::HAS_LOBE {
-                bucket_of(M::reach(opts, &geo[i])) as u16
-            } else {
-                (BUCKETS + 1) as u16
-            }
-        })
-        .collect();
+    let mut geo = vec![M::Geom::default(); len];
+    if M::HAS_LOBE {
+        M::geoms(opts, p, start, &mut geo);
+    }
+    let mut key = vec![0u16; len];
+    let (iz, vz) = (&p.wi_z[start..start + len], &p.wv_z[start..start + len]);
+    for (i, (k, g)) in key.iter_mut().zip(geo.iter_mut()).enumerate() {
+        // selects, not branches (the keys are at most BELOW = 270, well
+        // inside u16)
+        let above = (iz[i] > 0.0) & (vz[i] > 0.0);
+        let b = if M::HAS_LOBE {
+            bucket_of(M::reach(opts, g))
+        } else {
+            BUCKETS + 1
+        };
+        *k = if above { b as u16 } else { BELOW as u16 };
+        *g = if above { *g } else { M::Geom::default() };
+    }
     Block { geo, key }
 }
 
-/// Sorts the rows of `p` by reach bucket (a counting sort: one pass for the
-/// keys and the geometry, one to count, one to place, one to gather).
-fn sort_rows<M: FitModel>(opts: &M::Options, p: &crate::brdf::DirectionPairs) -> Sorted<M::Geom> {
+/// Sorts the rows of `p` by reach bucket, and `columns` (one value per
+/// row each) with them: a counting sort, with one parallel pass for the
+/// keys and the geometry, one to count, one for each row's place, and one
+/// to scatter the geometry and the columns there (the geometry on one
+/// thread, the columns on another).
+fn sort_rows<M: FitModel>(
+    opts: &M::Options,
+    p: &crate::brdf::DirectionPairs,
+    columns: &[&[f64]],
+) -> Sorted<M::Geom> {
     let n = p.len();
     let size = 1usize << BLOCK_BITS;
     let blocks: Vec<Block<M::Geom>> = crate::par::map_each(n.div_ceil(size), |b| {
@@ -194,22 +202,42 @@ fn sort_rows<M: FitModel>(opts: &M::Options, p: &crate::brdf::DirectionPairs) ->
     for i in 1..start.len() {
         start[i] += start[i - 1];
     }
-    let mut order = vec![0usize; n];
     let mut next = start.clone();
-    for (k, b) in keys().enumerate() {
-        order[next[b]] = k;
-        next[b] += 1;
-    }
-    let mask = size - 1;
-    let geo = crate::par::map_collect(n, |i| {
-        let k = order[i];
-        blocks[k >> BLOCK_BITS].geo[k & mask]
-    });
+    let dest: Vec<usize> = keys()
+        .map(|b| {
+            next[b] += 1;
+            next[b] - 1
+        })
+        .collect();
+    let (geo, columns) = crate::par::join(
+        || scatter(&dest, blocks.iter().flat_map(|b| b.geo.iter().copied())),
+        || {
+            columns
+                .iter()
+                .map(|c| scatter(&dest, c.iter().copied()))
+                .collect()
+        },
+    );
     Sorted {
         geo,
-        order,
+        columns,
+        #[cfg(test)]
+        order: scatter(&dest, 0..n),
         bucket_start: start,
     }
+}
+
+/// The values of `src` (one per row) at their sorted places `dest`. A
+/// scatter: the reads are in order and the writes go to one run per bucket,
+/// each on its own cache line. (The gather through the inverse permutation
+/// read every value from another cache line: 11 ms for the Phong geometry
+/// of 1M rows.)
+fn scatter<T: Copy + Default>(dest: &[usize], src: impl Iterator<Item = T>) -> Vec<T> {
+    let mut out = vec![T::default(); dest.len()];
+    for (&d, v) in dest.iter().zip(src) {
+        out[d] = v;
+    }
+    out
 }
 
 /// The bucket of a reach value: 0 below the first boundary, `BUCKETS + 1`
@@ -217,21 +245,25 @@ fn sort_rows<M: FitModel>(opts: &M::Options, p: &crate::brdf::DirectionPairs) ->
 /// in bucket b ≥ 1 has `bucket_floor(b) ≤ r`.
 #[inline]
 pub(crate) fn bucket_of(reach: f64) -> usize {
-    if reach.is_nan() || reach == f64::INFINITY {
-        return BUCKETS + 1;
-    }
-    // (NaN returned above)
-    if reach < f64::from(MIN_EXP).exp2() {
-        return 0;
-    }
-    if reach >= f64::from(MAX_EXP).exp2() {
-        return BUCKETS;
-    }
-    // a normal positive number: exponent and the two leading mantissa bits
-    let bits = reach.to_bits();
+    // selects, not branches, so that the set-up's key loop vectorises: the
+    // index of the reach clamped into the finite span (NaN to its lower end)
+    // from its exponent and two leading mantissa bits, then the ends
+    let lo = f64::from_bits(((1023 + MIN_EXP) as u64) << 52);
+    let hi = f64::from_bits(((1023 + MAX_EXP) as u64) << 52);
+    let bits = reach
+        .max(lo)
+        .min(f64::from_bits(hi.to_bits() - 1))
+        .to_bits();
     let e = ((bits >> 52) & 0x7ff) as i64 - 1023 - i64::from(MIN_EXP);
     let q = ((bits >> 50) & 3) as i64;
-    (e * PER_OCTAVE as i64 + q) as usize + 1
+    let b = (e * PER_OCTAVE as i64 + q) as usize + 1;
+    let b = if reach < lo { 0 } else { b };
+    let b = if reach >= hi { BUCKETS } else { b };
+    if reach.is_nan() || reach == f64::INFINITY {
+        BUCKETS + 1
+    } else {
+        b
+    }
 }
 
 /// The lower reach boundary of bucket `b` in 1..=`BUCKETS` (exact).
@@ -272,30 +304,36 @@ impl<'a, M: FitModel> Problem<'a, M> {
             .fold(0.0f64, |a, &b| a.max(b));
         let floor = Metric::relative_floor(y_max);
 
-        let sorted = sort_rows::<M>(&opts, p);
-        let order = &sorted.order;
-        let permute = |v: &[f64]| crate::par::map_collect(n, |i| v[order[i]]);
+        // the weights over their largest (every sum is a ratio or scales
+        // out; weights of 10³⁰⁸ would overflow Σ w): equal weights, the usual
+        // case, become 1 without a scatter
+        let weights = samples.weight();
+        let uniform = weights
+            .first()
+            .is_none_or(|&w0| weights.iter().all(|&x| x == w0));
+        let mut columns: Vec<&[f64]> = samples.all_values().iter().map(Vec::as_slice).collect();
+        if !uniform {
+            columns.push(weights);
+        }
+        if metric.uses_cos_i() {
+            columns.push(&p.wi_z);
+        }
+        let mut sorted = sort_rows::<M>(&opts, p, &columns);
         let cos_i = if metric.uses_cos_i() {
-            permute(&p.wi_z)
+            sorted.columns.pop().unwrap_or_default()
         } else {
             Vec::new()
         };
-        // the rows below the horizon are sorted last
-        let above = sorted.bucket_start[BELOW];
-        let b0 = crate::par::map_collect(n, |i| if i < above { INV_PI } else { 0.0 });
-        let y: Vec<Vec<f64>> = samples.all_values().iter().map(|c| permute(c)).collect();
-        // the weights over their largest (every sum is a ratio or scales
-        // out; weights of 10³⁰⁸ would overflow Σ w): equal weights, the usual
-        // case, become 1 without a gather
-        let weights = samples.weight();
-        let w_max = weights.iter().fold(0.0f64, |a, &b| a.max(b));
-        let wt = match weights.first() {
-            Some(&w0) if weights.iter().all(|&x| x == w0) => crate::par::map_collect(n, |_| 1.0),
-            _ => {
-                let s = if w_max > 0.0 { 1.0 / w_max } else { 1.0 };
-                crate::par::map_collect(n, |i| weights[order[i]] * s)
-            }
+        let wt = if uniform {
+            crate::par::map_collect(n, |_| 1.0)
+        } else {
+            let mut wt = sorted.columns.pop().unwrap_or_default();
+            let w_max = wt.iter().fold(0.0f64, |a, &b| a.max(b));
+            let s = if w_max > 0.0 { 1.0 / w_max } else { 1.0 };
+            wt.iter_mut().for_each(|w| *w *= s);
+            wt
         };
+        let y = sorted.columns;
         let w = metric_weights(metric, &wt, &cos_i, &y, floor);
         let mut pr = Problem {
             samples,
@@ -303,7 +341,8 @@ impl<'a, M: FitModel> Problem<'a, M> {
             opts,
             lobes,
             geo: sorted.geo,
-            b0,
+            // the rows below the horizon are sorted last
+            above: sorted.bucket_start[BELOW],
             y,
             wt,
             cos_i,
@@ -335,7 +374,17 @@ impl<'a, M: FitModel> Problem<'a, M> {
 
     /// Number of samples.
     pub fn len(&self) -> usize {
-        self.b0.len()
+        self.geo.len()
+    }
+
+    /// The diffuse basis at row `k`: 1/π above the horizon, 0 below it.
+    #[inline(always)]
+    pub(crate) fn b0(&self, k: usize) -> f64 {
+        if k < self.above {
+            INV_PI
+        } else {
+            0.0
+        }
     }
 
     /// Σ w over samples.
@@ -438,7 +487,8 @@ impl<'a, M: FitModel> Problem<'a, M> {
             lobes: self.lobes,
             mix: self.mix,
             geo: crate::par::map_collect(idx.len(), |i| self.geo[idx[i]]),
-            b0: pick(&self.b0),
+            // (idx is increasing)
+            above: idx.partition_point(|&k| k < self.above),
             y: self.y.iter().map(|c| pick(c)).collect(),
             wt: pick_w(&self.wt),
             cos_i: if self.cos_i.is_empty() {
@@ -470,7 +520,7 @@ impl<'a, M: FitModel> Problem<'a, M> {
             lobes: self.lobes,
             mix: self.mix,
             geo: self.geo.clone(),
-            b0: self.b0.clone(),
+            above: self.above,
             y,
             wt: self.wt.clone(),
             cos_i: self.cos_i.clone(),
@@ -492,8 +542,8 @@ impl<'a, M: FitModel> Problem<'a, M> {
             .map(|c| {
                 let (w, y) = (self.weights(c), &self.y[c]);
                 let [bb, by, yy] = self.sums(0..self.len(), |k| {
-                    let wb = w[k] * self.b0[k];
-                    [wb * self.b0[k], wb * y[k], w[k] * y[k] * y[k]]
+                    let (b0, wb) = (self.b0(k), w[k] * self.b0(k));
+                    [wb * b0, wb * y[k], w[k] * y[k] * y[k]]
                 });
                 let mut g = Gram::<MAX_RAW>::default();
                 g.g[0][0] = bb;
@@ -541,8 +591,8 @@ impl<'a, M: FitModel> Problem<'a, M> {
             .map(|c| {
                 let (w, y) = (self.weights(c), &self.y[c]);
                 let [bb, by] = self.sums(n - n / 4..n, |k| {
-                    let wb = w[k] * self.b0[k];
-                    [wb * self.b0[k], wb * y[k]]
+                    let (b0, wb) = (self.b0(k), w[k] * self.b0(k));
+                    [wb * b0, wb * y[k]]
                 });
                 if bb > 0.0 && (by / bb).is_finite() {
                     by / bb
@@ -556,7 +606,7 @@ impl<'a, M: FitModel> Problem<'a, M> {
             let (w, y, r0) = (self.weights(c), &self.y[c], reference[c]);
             let per_bucket = crate::par::map_each(nb - 1, |b| {
                 self.sums(self.bucket_start[b]..self.bucket_start[b + 1], |k| {
-                    let (om, b0) = (w[k], self.b0[k]);
+                    let (om, b0) = (w[k], self.b0(k));
                     let u = y[k] - r0 * b0;
                     [om * b0 * b0, om * b0 * u, om * u * u]
                 })
@@ -617,7 +667,9 @@ impl<'a, M: FitModel> Problem<'a, M> {
             return out;
         }
         let parts = self.lobe_parts(prepared, range.clone());
-        let b0 = &self.b0[range.clone()];
+        // the lobes' rows are all above the horizon (sorted before it)
+        debug_assert!(range.end <= self.above);
+        let b0 = INV_PI;
         let shared = self.w.len() <= 1;
         let mut gm = [0.0; 5];
         let mut general = [[0.0; MAX_RAW]; MAX_RAW];
@@ -656,7 +708,7 @@ impl<'a, M: FitModel> Problem<'a, M> {
                 }
                 for k in 0..w.len() {
                     let mut v = [0.0; MAX_RAW];
-                    v[0] = b0[k];
+                    v[0] = b0;
                     for &(i, part) in &raw[1..] {
                         v[i] = parts[part][k];
                     }
@@ -740,7 +792,7 @@ impl<'a, M: FitModel> Problem<'a, M> {
         let parts = self.lobe_parts(prepared, range.start..lobe_end);
         for (i, k) in range.enumerate() {
             for c in 0..self.channels() {
-                let mut r = x.rho_d[c] * self.b0[k];
+                let mut r = x.rho_d[c] * self.b0(k);
                 if k < lobe_end {
                     for l in 0..self.lobes {
                         let t = x.mix[c];
@@ -928,7 +980,7 @@ impl Solution {
 #[inline(always)]
 fn lane_sums<const TWO: bool, const FIRST: bool>(
     w: &[f64],
-    b0: &[f64],
+    b0: f64,
     s1: &[f64],
     s2: &[f64],
     y: &[f64],
@@ -940,7 +992,7 @@ fn lane_sums<const TWO: bool, const FIRST: bool>(
     for blk in 0..blocks {
         for l in 0..L {
             let k = blk * L + l;
-            let (wk, a, b) = (w[k], b0[k], s1[k]);
+            let (wk, a, b) = (w[k], b0, s1[k]);
             let wy = wk * y[k];
             let wb = wk * b;
             acc[0][l] += wy * b;
@@ -965,7 +1017,7 @@ fn lane_sums<const TWO: bool, const FIRST: bool>(
         t[i] = lanes.iter().sum();
     }
     for k in blocks * L..len {
-        let (wk, a, b, d) = (w[k], b0[k], s1[k], s2[k]);
+        let (wk, a, b, d) = (w[k], b0, s1[k], s2[k]);
         let wy = wk * y[k];
         t[0] += wy * b;
         t[1] += wy * d;

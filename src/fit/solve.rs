@@ -318,7 +318,7 @@ fn screen_candidates<M: FitModel + Into<Material>>(
         return Ok((candidates, Screened::default()));
     }
     let stride = samples.len().div_ceil(CHOICE_SUBSAMPLE_ROWS);
-    let sub = samples.filter(|k| k % stride == 0);
+    let sub = samples.every(stride);
     let mut scored = Vec::with_capacity(candidates.len());
     let mut screened = Screened::default();
     for o in candidates {

@@ -188,56 +188,75 @@ impl SampleSet {
     #[must_use]
     pub fn filter(&self, mut keep: impl FnMut(usize) -> bool) -> SampleSet {
         let idx: Vec<usize> = (0..self.len()).filter(|&k| keep(k)).collect();
-        let pick = |col: &[f64]| idx.iter().map(|&k| col[k]).collect::<Vec<_>>();
-        let theta_i = pick(&self.theta_i);
-        let phi_i = pick(&self.phi_i);
-        let theta_v = pick(&self.theta_v);
-        let phi_v = pick(&self.phi_v);
-        let pairs = DirectionPairs::from_angles(&theta_i, &phi_i, &theta_v, &phi_v);
-        SampleSet {
-            theta_i,
-            phi_i,
-            theta_v,
-            phi_v,
-            channels: self.channels.clone(),
-            values: self.values.iter().map(|v| pick(v)).collect(),
-            weight: pick(&self.weight),
-            pairs,
-        }
+        self.select(&idx, |k| self.weight[k])
+    }
+
+    /// Every `stride`-th row from the first (a stride of 0 is taken as 1),
+    /// as a new table.
+    #[must_use]
+    pub fn every(&self, stride: usize) -> SampleSet {
+        let idx: Vec<usize> = (0..self.len()).step_by(stride.max(1)).collect();
+        self.select(&idx, |k| self.weight[k])
     }
 
     /// The rows `idx` (in that order), each weight multiplied by the
     /// matching `scale` (≥ 0): a reweighted subsample whose weighted sums
-    /// estimate the full table's. The direction vectors are copied, not
-    /// recomputed.
+    /// estimate the full table's.
     ///
     /// # Panics
     /// When `idx` and `scale` differ in length or an index is out of range.
     #[must_use]
     pub fn select_weighted(&self, idx: &[usize], scale: &[f64]) -> SampleSet {
         assert_eq!(idx.len(), scale.len(), "one scale per row");
-        let pick = |col: &[f64]| idx.iter().map(|&k| col[k]).collect::<Vec<_>>();
+        let mut out = self.select(idx, |k| self.weight[k]);
+        for (w, s) in out.weight.iter_mut().zip(scale) {
+            *w *= s.max(0.0);
+        }
+        out
+    }
+
+    /// The rows `idx` (in that order) with weights `weight(k)`. The
+    /// direction vectors are copied, not recomputed (the same bits as
+    /// computing them from the copied angles, without the trigonometry).
+    fn select(&self, idx: &[usize], weight: impl Fn(usize) -> f64 + Sync) -> SampleSet {
         let p = &self.pairs;
+        let mut cols: Vec<&[f64]> = vec![
+            &p.wi_x,
+            &p.wi_y,
+            &p.wi_z,
+            &p.wv_x,
+            &p.wv_y,
+            &p.wv_z,
+            &self.theta_i,
+            &self.phi_i,
+            &self.theta_v,
+            &self.phi_v,
+        ];
+        cols.extend(self.values.iter().map(Vec::as_slice));
+        // a column a task: on a large table the rows picked lie on as many
+        // cache lines, and the reads wait on memory
+        let mut picked = crate::par::map_each(cols.len() + 1, |c| match cols.get(c) {
+            Some(col) => idx.iter().map(|&k| col[k]).collect::<Vec<_>>(),
+            None => idx.iter().map(|&k| weight(k)).collect(),
+        })
+        .into_iter();
+        let mut next = || picked.next().unwrap_or_default();
         let pairs = DirectionPairs {
-            wi_x: pick(&p.wi_x),
-            wi_y: pick(&p.wi_y),
-            wi_z: pick(&p.wi_z),
-            wv_x: pick(&p.wv_x),
-            wv_y: pick(&p.wv_y),
-            wv_z: pick(&p.wv_z),
+            wi_x: next(),
+            wi_y: next(),
+            wi_z: next(),
+            wv_x: next(),
+            wv_y: next(),
+            wv_z: next(),
         };
         SampleSet {
-            theta_i: pick(&self.theta_i),
-            phi_i: pick(&self.phi_i),
-            theta_v: pick(&self.theta_v),
-            phi_v: pick(&self.phi_v),
+            theta_i: next(),
+            phi_i: next(),
+            theta_v: next(),
+            phi_v: next(),
             channels: self.channels.clone(),
-            values: self.values.iter().map(|v| pick(v)).collect(),
-            weight: idx
-                .iter()
-                .zip(scale)
-                .map(|(&k, s)| self.weight[k] * s.max(0.0))
-                .collect(),
+            values: (0..self.values.len()).map(|_| next()).collect(),
+            weight: next(),
             pairs,
         }
     }
@@ -266,6 +285,44 @@ impl SampleSet {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `every(k)` is the table of rows 0, k, 2k, … — every column, the
+    /// weights and the copied direction vectors the same bits as the full
+    /// table's rows and as vectors computed from the angles — and
+    /// `select_weighted` scales the weights it copies.
+    #[test]
+    fn every_and_select_copy_the_rows_they_pick() {
+        let n = 103;
+        let f = |a: f64, b: f64| (0..n).map(|k| a + b * k as f64).collect::<Vec<_>>();
+        let t = SampleSet::new(
+            f(0.01, 0.013),
+            f(-3.0, 0.05),
+            f(0.02, 0.011),
+            f(0.1, 0.06),
+            Channels::Rgb,
+            vec![f(1.0, 0.5), f(2.0, 0.25), f(3.0, 0.125)],
+            Some(f(0.5, 0.01)),
+        )
+        .unwrap();
+        for k in [1, 2, 7, 103, 500] {
+            let e = t.every(k);
+            let rows: Vec<usize> = (0..n).step_by(k).collect();
+            assert_eq!(e.len(), rows.len());
+            let fresh = DirectionPairs::from_angles(e.theta_i(), e.phi_i(), e.theta_v(), e.phi_v());
+            for (i, &r) in rows.iter().enumerate() {
+                assert_eq!(e.theta_v()[i], t.theta_v()[r]);
+                assert_eq!(e.phi_i()[i], t.phi_i()[r]);
+                assert_eq!(e.values(2)[i], t.values(2)[r]);
+                assert_eq!(e.weight()[i], t.weight()[r]);
+                assert_eq!(e.pairs().wi(i), t.pairs().wi(r));
+                assert_eq!(e.pairs().wv(i), fresh.wv(i));
+            }
+        }
+        assert_eq!(t.every(0).len(), n);
+        let w = t.select_weighted(&[5, 2], &[2.0, -1.0]);
+        assert_eq!(w.weight(), &[2.0 * t.weight()[5], 0.0]);
+        assert_eq!(w.values(0), &[t.values(0)[5], t.values(0)[2]]);
+    }
 
     #[test]
     fn rejects_bad_rows() {

@@ -35,8 +35,8 @@
 //! clamped to ≤ 1 against rounding. `eval_batch` uses the vectorisable
 //! [`crate::fastmath`] exp and ln (within 4·10⁻¹⁶ of the library functions).
 
-use crate::bases::{eval_pair, FitModel, Fixed, ModelValue, ParamSpec};
-use crate::brdf::{Brdf, DirectionPairsRef};
+use crate::bases::{eval_pair, geoms_with, FitModel, Fixed, ModelValue, ParamSpec};
+use crate::brdf::{Brdf, DirectionPairs, DirectionPairsRef};
 use crate::geometry::INV_PI;
 use crate::{Error, Result, Spectrum};
 use glam::DVec3;
@@ -76,19 +76,24 @@ impl Lobe {
 /// The lobe cosine from components (see [`Lobe::cosine`]).
 #[inline(always)]
 fn lobe_cosine(lobe: Lobe, ix: f64, iy: f64, iz: f64, vx: f64, vy: f64, vz: f64) -> f64 {
-    if iz <= 0.0 || vz <= 0.0 {
-        return 0.0;
-    }
     let c = match lobe {
         // r = (−ix, −iy, iz) is the seed's mirror direction for n = z.
         Lobe::Mirror => -ix * vx - iy * vy + iz * vz,
         Lobe::Halfway => {
             let (hx, hy, hz) = (ix + vx, iy + vy, iz + vz);
-            // hz > 0 since both z > 0, so the length is > 0.
+            // hz > 0 where both z > 0, so the length is > 0 there (below
+            // the horizon a NaN here is discarded by the select)
             hz / (hx * hx + hy * hy + hz * hz).sqrt()
         }
     };
-    c.clamp(0.0, 1.0)
+    // a select, not an early return: the fitter's set-up loop over every
+    // pair vectorises only without a branch
+    let above = (iz > 0.0) & (vz > 0.0);
+    if above {
+        c.clamp(0.0, 1.0)
+    } else {
+        0.0
+    }
 }
 
 /// How the specular lobe is normalised.
@@ -299,6 +304,34 @@ impl FitModel for Phong {
     #[inline(always)]
     fn geom(o: &PhongOptions, wi: DVec3, wv: DVec3) -> f64 {
         crate::fastmath::ln(o.lobe.cosine(wi, wv))
+    }
+
+    /// The lobe chosen once, outside the loop (see [`FitModel::geoms`]).
+    #[inline(always)]
+    fn geoms(o: &PhongOptions, p: &DirectionPairs, start: usize, out: &mut [f64]) {
+        let with = |lobe| PhongOptions { lobe, ..*o };
+        match o.lobe {
+            Lobe::Mirror => {
+                let o = with(Lobe::Mirror);
+                geoms_with(
+                    p,
+                    start,
+                    out,
+                    #[inline(always)]
+                    |wi, wv| Self::geom(&o, wi, wv),
+                );
+            }
+            Lobe::Halfway => {
+                let o = with(Lobe::Halfway);
+                geoms_with(
+                    p,
+                    start,
+                    out,
+                    #[inline(always)]
+                    |wi, wv| Self::geom(&o, wi, wv),
+                );
+            }
+        }
     }
 
     #[inline(always)]
