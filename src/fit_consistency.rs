@@ -547,6 +547,90 @@ mod polish_sums {
         }
     }
 
+    /// A polish's final sums — the error measures and JᵀWJ behind the
+    /// standard errors — are those of a covariance pass at the point it
+    /// returns, also where its last step's verifying pass served as that pass
+    /// (a start next to the minimum: two passes, not three) and where a step
+    /// was taken after it (a start far from the minimum). Phong on a noisy
+    /// table, under a linear and a non-linear metric.
+    #[test]
+    fn polish_final_sums_are_those_of_its_final_point() {
+        use crate::fit::polish::{polish, Run};
+        use crate::fit::synth::Noise;
+        let truth = Material::from_args("phong", "rho_d=0.3,rho_s=0.5,f=40").unwrap();
+        let config = SynthConfig {
+            samples: 20_000,
+            seed: 5,
+            noise: Noise {
+                multiplicative: 0.02,
+                ..Noise::default()
+            },
+            ..Default::default()
+        };
+        let s = synthesize(&truth, &config).unwrap();
+        let opts = PhongOptions {
+            lobe: Lobe::Mirror,
+            norm: Norm::Energy,
+        };
+        let space = crate::fit::solve::shape_space::<Phong>(&FitConfig::default(), 1).unwrap();
+        let free = Free {
+            rho_d: vec![true],
+            rho_s: vec![vec![true]],
+            space,
+            mix: false,
+        };
+        let at = |rd: f64, rs: f64, f: f64| Solution {
+            rho_d: vec![rd],
+            rho_s: vec![vec![rs]],
+            shape: vec![vec![f]],
+            mix: vec![0.0],
+            sse: 0.0,
+        };
+        let run = Run::<Phong> {
+            max_iter: 50,
+            covariance: true,
+            screen: None,
+        };
+        for metric in [Metric::L2, Metric::Log] {
+            let pr = Problem::<Phong>::new(&s, metric, opts, 1);
+            let best = polish(&pr, metric, at(0.25, 0.6, 30.0), &free, &run);
+            let (rd, rs, f) = (best.x.rho_d[0], best.x.rho_s[0][0], best.x.shape[0][0]);
+            for (start, near) in [
+                (at(0.25, 0.6, 30.0), false),
+                (
+                    at(rd * (1.0 + 2e-5), rs * (1.0 - 2e-5), f * (1.0 + 2e-5)),
+                    true,
+                ),
+            ] {
+                let p = polish(&pr, metric, start, &free, &run);
+                assert!(p.converged, "{metric:?}");
+                if near {
+                    assert_eq!(p.passes, 2, "{metric:?}: one step, its pass the last");
+                }
+                let fresh = accumulate_all(&pr, metric, &p.x, &free, true);
+                let want = pr.errors(metric, &p.x);
+                let got = p.errors.expect("the polish ran with its covariance");
+                for (name, g, w) in [
+                    ("metric_rmse", got.metric_rmse, want.metric_rmse),
+                    ("rmse", got.rmse, want.rmse),
+                    ("max_abs", got.max_abs, want.max_abs),
+                ] {
+                    assert!(
+                        (g - w).abs() <= 1e-12 * w,
+                        "{metric:?} {name}: {g:e} vs {w:e}"
+                    );
+                }
+                let scale = fresh.jtj.abs().max();
+                assert!(
+                    (&p.jtj - &fresh.jtj).abs().max() <= 1e-12 * scale,
+                    "{metric:?}: JᵀWJ of the polish {} vs at its point {}",
+                    p.jtj,
+                    fresh.jtj
+                );
+            }
+        }
+    }
+
     /// The covariance pass's error sums give the error measures of the
     /// separate error pass ([`Problem::errors`]) at the same point, for
     /// every metric: on an RGB table with a mix (Cook–Torrance's F0), uneven

@@ -22,7 +22,7 @@ use super::objective::ShapeSpace;
 use super::problem::{Problem, Solution, MAX_LOBES};
 use crate::bases::FitModel;
 use nalgebra::{DMatrix, DVector};
-use std::cell::Cell;
+use std::cell::{Cell, RefCell};
 
 /// Largest number of non-zero Jacobian entries per sample and channel.
 const Q: usize = 10;
@@ -81,6 +81,7 @@ impl Layout {
 }
 
 /// The sums of one pass: JᵀWJ, JᵀWr, Σ w m² and the covariance sums.
+#[derive(Clone)]
 pub(crate) struct Acc {
     pub jtj: DMatrix<f64>,
     pub jtr: DVector<f64>,
@@ -800,6 +801,8 @@ pub(crate) fn polish_from<'a, M: FitModel>(
         ps: Params::of(pr, free),
         screen: run.screen,
         screen_passes: Cell::new(0),
+        covariance: run.covariance,
+        speculated_at: RefCell::new(None),
     };
     let p = steps.ps.lay.len();
     let mut passes = 1u64;
@@ -832,9 +835,16 @@ pub(crate) fn polish_from<'a, M: FitModel>(
         }
     }
     let (std_err, noise, jtj, errors) = if run.covariance {
-        // the covariance pass at the final point, over every sample
-        let final_pass = accumulate_all(pr, metric, &x, free, true);
-        passes += 1;
+        // the covariance pass at the final point, over every sample (the
+        // last step's own pass where that was one, see `SPECULATE`)
+        let speculated = steps.speculated_at.borrow();
+        let final_pass =
+            if acc.cov.is_some() && speculated.as_ref().is_some_and(|a| a.same_point(&x)) {
+                acc.clone()
+            } else {
+                passes += 1;
+                accumulate_all(pr, metric, &x, free, true)
+            };
         let (std_err, noise) = sandwich(pr, &steps.ps, &x, &final_pass);
         let errors = final_pass
             .cov
@@ -865,6 +875,15 @@ enum Step {
     /// The fixed point is reached (after `passes` extra passes).
     Done { passes: u64 },
 }
+
+/// A step promising less than this share of the error is near enough to
+/// the minimum that its verifying pass is made the covariance pass (once a
+/// polish): the next step then promises almost nothing, the polish stops,
+/// and that pass serves as the final one (Phong on a 1M-row table: two
+/// passes over the table instead of three). A covariance pass visits every row, where a
+/// plain one leaves out those no lobe reaches, so a guess that turns out
+/// wrong costs one pass's difference.
+const SPECULATE: f64 = 1e-6;
 
 /// Largest damping tried before the point is taken as a minimum: the
 /// damped step is then a gradient step 10⁻¹² of the Gauss–Newton one.
@@ -948,6 +967,11 @@ struct Steps<'s, 'p, 'a, M: FitModel> {
     ps: Params<'p>,
     screen: Option<&'s Problem<'a, M>>,
     screen_passes: Cell<u64>,
+    /// Whether the polish ends in a covariance pass.
+    covariance: bool,
+    /// The point of the verifying pass that was made the covariance pass
+    /// (see [`SPECULATE`]; once a polish).
+    speculated_at: RefCell<Option<Solution>>,
 }
 
 impl<M: FitModel> Steps<'_, '_, '_, M> {
@@ -1020,6 +1044,12 @@ impl<M: FitModel> Steps<'_, '_, '_, M> {
                 .map(|&i| (ps.get(&xn, i) - ps.get(x, i)).abs() / (ps.get(x, i).abs() + 1e-3))
                 .fold(0.0, f64::max);
             if pred < 1e-9 * acc.sse && !clamped && moved <= 1e-6 {
+                // where x's sums are the covariance pass's, a step that
+                // promises below 1e-12 (RMSE 5·10⁻¹³) is left untaken and
+                // those sums serve as the final pass
+                if sums.cov.is_some() && pred < 1e-12 * acc.sse {
+                    return Step::Done { passes: extra };
+                }
                 *x = xn;
                 sums.sse -= pred;
                 return Step::Done { passes: extra };
@@ -1030,7 +1060,13 @@ impl<M: FitModel> Steps<'_, '_, '_, M> {
                 None
             } else {
                 extra += 1;
-                Some(accumulate_all(self.pr, self.metric, &xn, self.free, false))
+                let cov = self.covariance
+                    && self.speculated_at.borrow().is_none()
+                    && pred < SPECULATE * acc.sse;
+                if cov {
+                    *self.speculated_at.borrow_mut() = Some(xn.clone());
+                }
+                Some(accumulate_all(self.pr, self.metric, &xn, self.free, cov))
             };
             if let Some(an) = an.filter(|an| an.sse.is_finite() && an.sse <= acc.sse) {
                 let rel = (acc.sse - an.sse) / acc.sse.max(f64::MIN_POSITIVE);

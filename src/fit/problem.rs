@@ -962,6 +962,14 @@ pub(crate) struct Solution {
 }
 
 impl Solution {
+    /// Whether `other` has the same parameters (its `sse` aside).
+    pub fn same_point(&self, other: &Solution) -> bool {
+        self.rho_d == other.rho_d
+            && self.rho_s == other.rho_s
+            && self.shape == other.shape
+            && self.mix == other.mix
+    }
+
     /// Each lobe's prepared constants.
     pub fn prepared<M: FitModel>(&self, opts: &M::Options) -> Vec<M::Prepared> {
         self.shape.iter().map(|s| M::prepare(opts, s)).collect()
