@@ -365,6 +365,62 @@ mod problem_sums {
         }
     }
 
+    /// The tail sums from every bucket boundary, for every channel, equal
+    /// the plain sums over the rows from it on: an RGB table of 60 000 rows
+    /// (chunks of the set-up's pass straddle the buckets), uneven weights.
+    #[test]
+    fn tail_sums_match_plain_sums_at_every_boundary() {
+        let full = table(
+            "cook-torrance",
+            "rho_d=0.1:0.2:0.3,rho_s=0.5:0.4:0.3,m=0.2,f0=0.1",
+            60_000,
+        );
+        let idx: Vec<usize> = (0..full.len()).collect();
+        let scale: Vec<f64> = idx.iter().map(|k| 0.25 * (k % 7) as f64).collect();
+        let s = full.select_weighted(&idx, &scale);
+        let fixed = crate::bases::Fixed::none();
+        let opts = CookTorrance::options(&fixed).unwrap();
+        let pr = Problem::<CookTorrance>::new(&s, Metric::L2, opts, 1);
+        let (starts, tail) = pr.tails();
+        let (sums, reference) = (&tail.sums, &tail.reference);
+        let n = pr.len();
+        let mut checked = 0;
+        for (b, &from) in starts.iter().enumerate() {
+            for c in 0..3 {
+                let w = pr.weights(c);
+                // the sums and the sums of the terms' magnitudes (the
+                // middle one cancels: its rounding scales with the latter)
+                let (mut want, mut size) = ([0.0f64; 3], [0.0f64; 3]);
+                for k in from..n {
+                    let u = pr.y[c][k] - reference[c] * pr.b0(k);
+                    let t = [
+                        w[k] * pr.b0(k) * pr.b0(k),
+                        w[k] * pr.b0(k) * u,
+                        w[k] * u * u,
+                    ];
+                    for i in 0..3 {
+                        want[i] += t[i];
+                        size[i] += t[i].abs();
+                    }
+                }
+                for i in 0..3 {
+                    let g = sums[b][c][i];
+                    assert!(
+                        // (the bound of a recursive sum of n terms, n·ε·Σ|t|)
+                        (g - want[i]).abs() <= n as f64 * f64::EPSILON * size[i],
+                        "boundary {b} (row {from}), channel {c}, sum {i}: {g:e} vs {:e}",
+                        want[i]
+                    );
+                }
+            }
+            checked += usize::from(from > 0 && from < n);
+        }
+        assert!(
+            checked > 10,
+            "the table must spread over many buckets ({checked})"
+        );
+    }
+
     fn p_scale(f: f64) -> f64 {
         (f + 2.0) / (2.0 * std::f64::consts::PI)
     }

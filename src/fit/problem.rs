@@ -377,6 +377,13 @@ impl<'a, M: FitModel> Problem<'a, M> {
         self.geo.len()
     }
 
+    /// The start of every reach bucket and the tail sums from it on (see
+    /// [`Tail`]), with the reference diffuse, for tests.
+    #[cfg(test)]
+    pub(crate) fn tails(&self) -> (&[usize], &Tail) {
+        (&self.bucket_start, &self.tail)
+    }
+
     /// The diffuse basis at row `k`: 1/π above the horizon, 0 below it.
     #[inline(always)]
     pub(crate) fn b0(&self, k: usize) -> f64 {
@@ -601,18 +608,47 @@ impl<'a, M: FitModel> Problem<'a, M> {
                 }
             })
             .collect();
+        // one parallel pass over chunks of rows for every channel, each
+        // chunk's sums per bucket it overlaps (a pass per channel and
+        // bucket before, most of them tiny: 12 ms of the set-up on a 1M-row
+        // RGB table)
+        let per_chunk = crate::par::map_each(n.div_ceil(CHUNK), |i| {
+            let (lo, hi) = (i * CHUNK, ((i + 1) * CHUNK).min(n));
+            // the bucket of row lo (the last whose start is ≤ lo; the first
+            // start is 0)
+            let mut b = self.bucket_start.partition_point(|&s| s <= lo) - 1;
+            let mut out = Vec::new();
+            let mut k = lo;
+            while k < hi {
+                let end = self.bucket_start[b + 1].min(hi);
+                if end > k {
+                    let part: Vec<[f64; 3]> = (0..nc)
+                        .map(|c| {
+                            let (w, y, r0) = (self.weights(c), &self.y[c], reference[c]);
+                            let mut t = [0.0; 3];
+                            for j in k..end {
+                                let (om, b0) = (w[j], self.b0(j));
+                                let u = y[j] - r0 * b0;
+                                t[0] += om * b0 * b0;
+                                t[1] += om * b0 * u;
+                                t[2] += om * u * u;
+                            }
+                            t
+                        })
+                        .collect();
+                    out.push((b, part));
+                    k = end;
+                }
+                b += 1;
+            }
+            out
+        });
         let mut sums = vec![vec![[0.0f64; 3]; nc]; nb];
-        for c in 0..nc {
-            let (w, y, r0) = (self.weights(c), &self.y[c], reference[c]);
-            let per_bucket = crate::par::map_each(nb - 1, |b| {
-                self.sums(self.bucket_start[b]..self.bucket_start[b + 1], |k| {
-                    let (om, b0) = (w[k], self.b0(k));
-                    let u = y[k] - r0 * b0;
-                    [om * b0 * b0, om * b0 * u, om * u * u]
-                })
-            });
-            for (b, t) in per_bucket.into_iter().enumerate() {
-                sums[b][c] = t;
+        for (b, part) in per_chunk.into_iter().flatten() {
+            for (s, t) in sums[b].iter_mut().zip(part) {
+                for i in 0..3 {
+                    s[i] += t[i];
+                }
             }
         }
         // suffix sums: entry b covers bucket_start[b]..n
