@@ -309,28 +309,26 @@ impl FitModel for Phong {
     /// The lobe chosen once, outside the loop (see [`FitModel::geoms`]).
     #[inline(always)]
     fn geoms(o: &PhongOptions, p: &DirectionPairs, start: usize, out: &mut [f64]) {
-        let with = |lobe| PhongOptions { lobe, ..*o };
+        #[inline(always)]
+        fn with<const MIRROR: bool>(
+            o: &PhongOptions,
+            p: &DirectionPairs,
+            s: usize,
+            out: &mut [f64],
+        ) {
+            let lobe = if MIRROR { Lobe::Mirror } else { Lobe::Halfway };
+            let o = PhongOptions { lobe, ..*o };
+            geoms_with(
+                p,
+                s,
+                out,
+                #[inline(always)]
+                |wi, wv| Phong::geom(&o, wi, wv),
+            );
+        }
         match o.lobe {
-            Lobe::Mirror => {
-                let o = with(Lobe::Mirror);
-                geoms_with(
-                    p,
-                    start,
-                    out,
-                    #[inline(always)]
-                    |wi, wv| Self::geom(&o, wi, wv),
-                );
-            }
-            Lobe::Halfway => {
-                let o = with(Lobe::Halfway);
-                geoms_with(
-                    p,
-                    start,
-                    out,
-                    #[inline(always)]
-                    |wi, wv| Self::geom(&o, wi, wv),
-                );
-            }
+            Lobe::Mirror => with::<true>(o, p, start, out),
+            Lobe::Halfway => with::<false>(o, p, start, out),
         }
     }
 
