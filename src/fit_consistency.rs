@@ -550,6 +550,35 @@ mod polish_sums {
     use crate::models::phong::PhongOptions;
     use crate::models::{Lobe, Material, Norm, Phong};
 
+    /// Mirror Phong with the energy normalisation.
+    fn mirror_phong() -> PhongOptions {
+        PhongOptions {
+            lobe: Lobe::Mirror,
+            norm: Norm::Energy,
+        }
+    }
+
+    /// Every parameter of a one-channel Phong fit free.
+    fn phong_free() -> Free {
+        Free {
+            rho_d: vec![true],
+            rho_s: vec![vec![true]],
+            space: crate::fit::solve::shape_space::<Phong>(&FitConfig::default(), 1).unwrap(),
+            mix: false,
+        }
+    }
+
+    /// A one-channel Phong point.
+    fn phong_at(rho_d: f64, rho_s: f64, f: f64) -> Solution {
+        Solution {
+            rho_d: vec![rho_d],
+            rho_s: vec![vec![rho_s]],
+            shape: vec![vec![f]],
+            mix: vec![0.0],
+            sse: 0.0,
+        }
+    }
+
     /// A row of weight 0 is left out whatever its values: with a lobe value
     /// there that overflows to ∞, every sum of a pass (and of the
     /// covariance pass) is finite and equal, bit for bit, to the sums with
@@ -563,29 +592,14 @@ mod polish_sums {
             ..Default::default()
         };
         let s = synthesize(&truth, &config).unwrap();
-        let opts = PhongOptions {
-            lobe: Lobe::Mirror,
-            norm: Norm::Energy,
-        };
+        let opts = mirror_phong();
         let mut good = Problem::<Phong>::new(&s, Metric::L2, opts, 1);
         // the first row is the sharpest, so every pass visits it
         good.wt[0] = 0.0;
         let mut bad = good.clone();
         bad.geo[0] = 800.0; // ln cos α: c^f = e^24000 = ∞
-        let space = crate::fit::solve::shape_space::<Phong>(&FitConfig::default(), 1).unwrap();
-        let free = Free {
-            rho_d: vec![true],
-            rho_s: vec![vec![true]],
-            space,
-            mix: false,
-        };
-        let x = Solution {
-            rho_d: vec![0.2],
-            rho_s: vec![vec![0.6]],
-            shape: vec![vec![30.0]],
-            mix: vec![0.0],
-            sse: 0.0,
-        };
+        let free = phong_free();
+        let x = phong_at(0.2, 0.6, 30.0);
         for cov in [false, true] {
             let a = accumulate_all(&good, Metric::L2, &x, &free, cov);
             let b = accumulate_all(&bad, Metric::L2, &x, &free, cov);
@@ -624,24 +638,8 @@ mod polish_sums {
             ..Default::default()
         };
         let s = synthesize(&truth, &config).unwrap();
-        let opts = PhongOptions {
-            lobe: Lobe::Mirror,
-            norm: Norm::Energy,
-        };
-        let space = crate::fit::solve::shape_space::<Phong>(&FitConfig::default(), 1).unwrap();
-        let free = Free {
-            rho_d: vec![true],
-            rho_s: vec![vec![true]],
-            space,
-            mix: false,
-        };
-        let at = |rd: f64, rs: f64, f: f64| Solution {
-            rho_d: vec![rd],
-            rho_s: vec![vec![rs]],
-            shape: vec![vec![f]],
-            mix: vec![0.0],
-            sse: 0.0,
-        };
+        let opts = mirror_phong();
+        let free = phong_free();
         let run = Run::<Phong> {
             max_iter: 50,
             covariance: true,
@@ -649,12 +647,12 @@ mod polish_sums {
         };
         for metric in [Metric::L2, Metric::Log] {
             let pr = Problem::<Phong>::new(&s, metric, opts, 1);
-            let best = polish(&pr, metric, at(0.25, 0.6, 30.0), &free, &run);
+            let best = polish(&pr, metric, phong_at(0.25, 0.6, 30.0), &free, &run);
             let (rd, rs, f) = (best.x.rho_d[0], best.x.rho_s[0][0], best.x.shape[0][0]);
             for (start, near) in [
-                (at(0.25, 0.6, 30.0), false),
+                (phong_at(0.25, 0.6, 30.0), false),
                 (
-                    at(rd * (1.0 + 2e-5), rs * (1.0 - 2e-5), f * (1.0 + 2e-5)),
+                    phong_at(rd * (1.0 + 2e-5), rs * (1.0 - 2e-5), f * (1.0 + 2e-5)),
                     true,
                 ),
             ] {

@@ -880,9 +880,9 @@ enum Step {
 /// the minimum that its verifying pass is made the covariance pass (once a
 /// polish): the next step then promises almost nothing, the polish stops,
 /// and that pass serves as the final one (Phong on a 1M-row table: two
-/// passes over the table instead of three). A covariance pass visits every row, where a
-/// plain one leaves out those no lobe reaches, so a guess that turns out
-/// wrong costs one pass's difference.
+/// passes over the table instead of three). A covariance pass visits every
+/// row, where a plain one leaves out those no lobe reaches, so a guess that
+/// turns out wrong costs one pass's difference.
 const SPECULATE: f64 = 1e-6;
 
 /// Largest damping tried before the point is taken as a minimum: the
