@@ -685,6 +685,214 @@ mod polish_sums {
         }
     }
 
+    /// The sums of a pass — JᵀWJ, JᵀWr, Σ w m² and the covariance pass's
+    /// Bₐ, B_b and noise-model moments — against a plain loop over every row
+    /// with the lobe evaluated everywhere (the pass evaluates it only where
+    /// it reaches and sums the other rows' diffuse entry alone). Phong on a
+    /// noisy table with uneven weights and zeros, under l2 and log, at a
+    /// sharp and a wide lobe.
+    #[test]
+    fn pass_sums_equal_a_plain_loop_over_every_row() {
+        use crate::bases::FitModel;
+        use crate::fit::synth::Noise;
+        let truth = Material::from_args("phong", "rho_d=0.3,rho_s=0.5,f=40").unwrap();
+        let config = SynthConfig {
+            samples: 7000,
+            seed: 17,
+            noise: Noise {
+                multiplicative: 0.03,
+                ..Noise::default()
+            },
+            ..Default::default()
+        };
+        let full = synthesize(&truth, &config).unwrap();
+        let idx: Vec<usize> = (0..full.len()).collect();
+        let scale: Vec<f64> = idx.iter().map(|k| 0.5 * (k % 4) as f64).collect();
+        let s = full.select_weighted(&idx, &scale);
+        let free = phong_free();
+        for metric in [Metric::L2, Metric::Log] {
+            let pr = Problem::<Phong>::new(&s, metric, mirror_phong(), 1);
+            for f in [2000.0, 8.0] {
+                let x = phong_at(0.28, 0.55, f);
+                assert!(
+                    pr.active_end(&[&[f]]) < pr.len(),
+                    "f = {f}: some rows must be out of the lobe's reach"
+                );
+                // the plain loop
+                let mut jtj = [[0.0; 3]; 3];
+                let mut jtr = [0.0; 3];
+                let (mut ba, mut bb) = ([[0.0; 3]; 3], [[0.0; 3]; 3]);
+                let (mut sse, mut reg0, mut reg1) = (0.0, 0.0, 0.0);
+                for k in 0..pr.len() {
+                    let w = pr.wt[k];
+                    if w == 0.0 {
+                        continue;
+                    }
+                    let b0 = pr.b0(k);
+                    let mut g = [[0.0; 2]; 3];
+                    let [a, _] = if b0 > 0.0 {
+                        <Phong as FitModel>::lobe_grad(&pr.opts, &pr.geo[k], &[f], &mut g)
+                    } else {
+                        [0.0, 0.0]
+                    };
+                    let r = x.rho_d[0] * b0 + x.rho_s[0][0] * a;
+                    let ci = if pr.cos_i.is_empty() {
+                        1.0
+                    } else {
+                        pr.cos_i[k]
+                    };
+                    let m = metric.residual(r, pr.y[0][k], ci, pr.floor);
+                    let d = metric.residual_derivative(r, pr.y[0][k], ci, pr.floor);
+                    let j = [b0 * d, a * d, x.rho_s[0][0] * g[0][0] * d];
+                    sse += w * m * m;
+                    if d != 0.0 {
+                        reg0 += w;
+                        reg1 += w * m * m / (d * d);
+                    }
+                    for p in 0..3 {
+                        jtr[p] += w * j[p] * m;
+                        for q in 0..3 {
+                            jtj[p][q] += w * j[p] * j[q];
+                            ba[p][q] += w * w * d * d * j[p] * j[q];
+                            bb[p][q] += w * w * d * d * r * r * j[p] * j[q];
+                        }
+                    }
+                }
+                let close = |what: &str, got: f64, want: f64, scale: f64| {
+                    assert!(
+                        (got - want).abs() <= 1e-11 * scale,
+                        "{metric:?} f = {f} {what}: {got:e} from the pass, {want:e} from the loop"
+                    );
+                };
+                for cov in [false, true] {
+                    let pass = accumulate_all(&pr, metric, &x, &free, cov);
+                    close("Σ w m²", pass.sse, sse, sse);
+                    let top = jtj.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+                    let rhs = jtr.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                    for p in 0..3 {
+                        close("Jᵀr", pass.jtr[p], jtr[p], rhs);
+                        for q in 0..3 {
+                            close("JᵀJ", pass.jtj[(p, q)], jtj[p][q], top);
+                        }
+                    }
+                    let Some(c) = pass.cov else { continue };
+                    let (ta, tb) = (
+                        ba.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs())),
+                        bb.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs())),
+                    );
+                    for p in 0..3 {
+                        for q in 0..3 {
+                            close("Bₐ", c.ba[(p, q)], ba[p][q], ta);
+                            close("B_b", c.bb[(p, q)], bb[p][q], tb);
+                        }
+                    }
+                    close("Σ w", c.reg[0], reg0, reg0);
+                    close("Σ w m²/d²", c.reg[1], reg1, reg1);
+                }
+            }
+        }
+    }
+
+    /// The covariance pass counts each lobe's support as
+    /// [`Problem::lobe_support`] does (which the test above holds to a plain
+    /// count), from a lobe a few samples hold to one wide enough that the
+    /// count saturates.
+    #[test]
+    fn covariance_pass_counts_the_lobe_support() {
+        let truth = Material::from_args("phong", "rho_d=0.2,rho_s=0.6,f=300").unwrap();
+        let config = SynthConfig {
+            samples: 30_000,
+            seed: 23,
+            ..Default::default()
+        };
+        let full = synthesize(&truth, &config).unwrap();
+        let idx: Vec<usize> = (0..full.len()).collect();
+        let scale: Vec<f64> = idx
+            .iter()
+            .map(|k| if k % 3 == 0 { 0.0 } else { 1.0 })
+            .collect();
+        let s = full.select_weighted(&idx, &scale);
+        let pr = Problem::<Phong>::new(&s, Metric::L2, mirror_phong(), 1);
+        let free = phong_free();
+        let mut counts = Vec::new();
+        for f in [1.0, 100.0, 1e4, 1e6, 1e7] {
+            let x = phong_at(0.2, 0.6, f);
+            let pass = accumulate_all(&pr, Metric::L2, &x, &free, true);
+            let got: Vec<usize> = pass
+                .cov
+                .expect("a covariance pass")
+                .support
+                .iter()
+                .map(crate::fit::problem::Largest::support)
+                .collect();
+            let want = pr.lobe_support(&x);
+            assert_eq!(got, want, "f = {f}");
+            counts.push(want[0]);
+        }
+        assert!(
+            counts.iter().any(|&n| n < crate::fit::problem::SUPPORT_CAP),
+            "no case counted fewer than the cap: {counts:?}"
+        );
+    }
+
+    /// Under a linear metric the probe judges a start by its shapes: with
+    /// the shape at the table's optimum and coefficients off by 10⁻³ (a
+    /// subsample's), it promises almost nothing beyond the coefficients'
+    /// part, and the polish takes one step to the optimum, its verifying
+    /// pass the covariance pass — two passes. Under `log` the promise is
+    /// the whole step's.
+    #[test]
+    fn a_start_off_in_its_coefficients_alone_is_one_step_away() {
+        use crate::fit::polish::{polish, Probe, Run};
+        use crate::fit::synth::Noise;
+        let truth = Material::from_args("phong", "rho_d=0.3,rho_s=0.5,f=40").unwrap();
+        let config = SynthConfig {
+            samples: 20_000,
+            seed: 29,
+            noise: Noise {
+                multiplicative: 0.02,
+                ..Noise::default()
+            },
+            ..Default::default()
+        };
+        let s = synthesize(&truth, &config).unwrap();
+        let free = phong_free();
+        let run = Run::<Phong> {
+            max_iter: 50,
+            covariance: true,
+            screen: None,
+        };
+        for metric in [Metric::L2, Metric::Log] {
+            let pr = Problem::<Phong>::new(&s, metric, mirror_phong(), 1);
+            let best = polish(&pr, metric, phong_at(0.25, 0.6, 30.0), &free, &run);
+            let (rd, rs, f) = (best.x.rho_d[0], best.x.rho_s[0][0], best.x.shape[0][0]);
+            let start = phong_at(rd * (1.0 + 1e-3), rs * (1.0 - 1e-3), f);
+            let whole = {
+                let far = Probe::new(&pr, metric, &phong_at(0.25, 0.6, 30.0), &free);
+                far.gain()
+            };
+            let gain = Probe::new(&pr, metric, &start, &free).gain();
+            if metric.is_linear() {
+                assert!(
+                    gain < 1e-10,
+                    "{metric:?}: promised {gain:e} beyond the coefficients"
+                );
+                let p = polish(&pr, metric, start, &free, &run);
+                assert_eq!(p.passes, 2, "{metric:?}: one step, its pass the last");
+                for (g, w) in [
+                    (p.x.rho_d[0], rd),
+                    (p.x.rho_s[0][0], rs),
+                    (p.x.shape[0][0], f),
+                ] {
+                    assert!((g - w).abs() <= 1e-7 * w, "{metric:?}: {g} vs {w}");
+                }
+            } else {
+                assert!(gain > 1e-8, "{metric:?}: the whole step promises {gain:e}");
+            }
+            assert!(whole > 1e-4, "{metric:?}: a far start promises {whole:e}");
+        }
+    }
+
     /// The covariance pass's error sums give the error measures of the
     /// separate error pass ([`Problem::errors`]) at the same point, for
     /// every metric: on an RGB table with a mix (Cook–Torrance's F0), uneven

@@ -19,7 +19,7 @@
 
 use super::metric::Metric;
 use super::objective::ShapeSpace;
-use super::problem::{Problem, Solution, MAX_LOBES};
+use super::problem::{Largest, Problem, Solution, MAX_LOBES};
 use crate::bases::FitModel;
 use nalgebra::{DMatrix, DVector};
 use std::cell::{Cell, RefCell};
@@ -110,6 +110,9 @@ pub(crate) struct CovSums {
     /// [`super::FitErrors::from_sums`]), which the covariance pass visits
     /// every sample for anyway.
     pub errors: [f64; 5],
+    /// Each lobe's largest values (see [`Problem::lobe_support`]), which
+    /// the pass computes the lobes for anyway.
+    pub support: Vec<Largest>,
 }
 
 fn accumulate<M: FitModel>(
@@ -152,6 +155,7 @@ struct CovBlocks<'b, const QN: usize> {
     bb: &'b [[[f64; QN]; QN]],
     reg: [f64; 6],
     errors: [f64; 5],
+    support: &'b [Largest],
 }
 
 /// The per-channel blocks (upper triangles) of JᵀWJ and JᵀWr placed into
@@ -172,6 +176,7 @@ fn assemble_acc<const QN: usize>(
         bb: DMatrix::<f64>::zeros(p, p),
         reg: c.reg,
         errors: c.errors,
+        support: c.support.to_vec(),
     });
     for c in 0..lay.nc {
         let idx = lay.row(c);
@@ -226,37 +231,78 @@ fn accumulate_lanes<M: FitModel, const QN: usize, const COV: bool>(
     let mut sums = vec![LaneSums::<QN>::new(); lay.nc];
     let mut moments = Moments::default();
     let mut stage = Stage::new();
-    let reachable_end = pr.reachable_end();
-    for s in range.clone().step_by(STAGE) {
-        let len = STAGE.min(range.end - s);
-        stage.fill(pr, x, s, len, reachable_end.clamp(s, s + len) - s);
+    let mut tops = vec![Largest::default(); if COV { pr.lobes } else { 0 }];
+    // the rows from `split` on are out of every lobe's reach at `x` (each
+    // lobe below e^−50 of its scale there, as for the tail sums): their
+    // Jacobian rows hold the diffuse entry alone, summed by the lean loop
+    // below
+    let split = pr.active_end(&x.shape_refs()).clamp(range.start, range.end);
+    for s in (range.start..split).step_by(STAGE) {
+        let len = STAGE.min(split - s);
+        stage.fill(pr, x, s, len);
+        for (l, top) in tops.iter_mut().enumerate() {
+            for (a, w) in stage.a[l][..len].iter().zip(&pr.wt[s..s + len]) {
+                top.add(a.abs(), *w > 0.0);
+            }
+        }
         for (c, sum) in sums.iter_mut().enumerate() {
             for i0 in (0..len).step_by(LANES) {
-                // the last group of a range may be partial: its missing
-                // lanes get weight 0
-                let rows = s + i0..s + (i0 + LANES).min(len);
-                let w = lanes_of(&pr.wt, rows.clone(), 0.0);
-                let y = lanes_of(&pr.y[c], rows.clone(), 0.0);
-                // (the missing lanes of a partial group get 0)
-                let mut b0 = [0.0; LANES];
-                for (b, k) in b0.iter_mut().zip(rows.clone()) {
-                    *b = pr.b0(k);
-                }
-                let ci = if pr.cos_i.is_empty() {
-                    [1.0; LANES]
-                } else {
-                    lanes_of(&pr.cos_i, rows, 1.0)
-                };
-                let (r, jv) = group_rows::<QN>(&lay, free, x, c, &stage, i0, &b0);
-                let (res, dres) = residuals(metric, &r, &y, &ci, pr.floor);
+                let g = Group::of(pr, c, s + i0..s + (i0 + LANES).min(len));
+                let (r, jv) = group_rows::<QN>(&lay, free, x, c, &stage, i0, &g.b0);
+                let (res, dres) = residuals(metric, &r, &g.y, &g.ci, pr.floor);
                 if COV {
-                    moments.add_errors(&w, &r, &y);
+                    moments.add_errors(&g.w, &r, &g.y);
                 }
-                sum.add::<COV>(&mut moments, &w, &res, &dres, &r, jv);
+                sum.add::<COV>(&mut moments, &g.w, &res, &dres, &r, jv);
             }
         }
     }
-    finish_lanes::<QN, COV>(&lay, &sums, &moments)
+    let mut diffuse = vec![LaneSums::<1>::new(); lay.nc];
+    for (c, sum) in diffuse.iter_mut().enumerate() {
+        for i0 in (split..range.end).step_by(LANES) {
+            let g = Group::of(pr, c, i0..(i0 + LANES).min(range.end));
+            let r = g.b0.map(|b| x.rho_d[c] * b);
+            let (res, dres) = residuals(metric, &r, &g.y, &g.ci, pr.floor);
+            if COV {
+                moments.add_errors(&g.w, &r, &g.y);
+            }
+            sum.add::<COV>(&mut moments, &g.w, &res, &dres, &r, [g.b0]);
+        }
+    }
+    for (sum, d) in sums.iter_mut().zip(&diffuse) {
+        sum.add_diffuse(d);
+    }
+    finish_lanes::<QN, COV>(&lay, &sums, &moments, &tops)
+}
+
+/// One group of [`LANES`] rows' columns for channel `c`; a partial group
+/// (the last of a range) gets weight 0, data 0 and cos θi 1 in its missing
+/// lanes.
+struct Group {
+    w: [f64; LANES],
+    y: [f64; LANES],
+    b0: [f64; LANES],
+    ci: [f64; LANES],
+}
+
+impl Group {
+    #[inline(always)]
+    fn of<M: FitModel>(pr: &Problem<'_, M>, c: usize, rows: std::ops::Range<usize>) -> Group {
+        let mut b0 = [0.0; LANES];
+        for (b, k) in b0.iter_mut().zip(rows.clone()) {
+            *b = pr.b0(k);
+        }
+        Group {
+            w: lanes_of(&pr.wt, rows.clone(), 0.0),
+            y: lanes_of(&pr.y[c], rows.clone(), 0.0),
+            b0,
+            ci: if pr.cos_i.is_empty() {
+                [1.0; LANES]
+            } else {
+                lanes_of(&pr.cos_i, rows, 1.0)
+            },
+        }
+    }
 }
 
 /// One stage's lobe values: the parts A, B per [lobe][row] and their
@@ -278,21 +324,15 @@ impl Stage {
         }
     }
 
-    /// Every lobe's parts and gradients at the `len` rows from `s`, through
-    /// the model's own [`FitModel::lobe_grad`]; 0 from row `lobe_end` on
-    /// (where no lobe reaches) up to the stage's last whole group of lanes.
+    /// Every lobe's parts and gradients at the `len` rows from `s` (all
+    /// within some lobe's reach), through the model's own
+    /// [`FitModel::lobe_grad`]; 0 from there up to the stage's last whole
+    /// group of lanes.
     #[inline(always)]
-    fn fill<M: FitModel>(
-        &mut self,
-        pr: &Problem<'_, M>,
-        x: &Solution,
-        s: usize,
-        len: usize,
-        lobe_end: usize,
-    ) {
+    fn fill<M: FitModel>(&mut self, pr: &Problem<'_, M>, x: &Solution, s: usize, len: usize) {
         for l in 0..pr.lobes {
             let shape = &x.shape[l];
-            for i in 0..lobe_end {
+            for i in 0..len {
                 let mut g = [[0.0f64; 2]; 3];
                 let [a, b] = M::lobe_grad(&pr.opts, &pr.geo[s + i], shape, &mut g);
                 self.a[l][i] = a;
@@ -302,7 +342,7 @@ impl Stage {
                     self.db[l][j][i] = g[j][1];
                 }
             }
-            for i in lobe_end..len.next_multiple_of(LANES) {
+            for i in len..len.next_multiple_of(LANES) {
                 self.a[l][i] = 0.0;
                 self.b[l][i] = 0.0;
                 for j in 0..3 {
@@ -405,6 +445,17 @@ impl<const QN: usize> LaneSums<QN> {
         }
     }
 
+    /// Adds the sums of rows whose Jacobian rows hold the diffuse entry
+    /// (the first) alone.
+    fn add_diffuse(&mut self, d: &LaneSums<1>) {
+        for lane in 0..LANES {
+            self.jtj[0][0][lane] += d.jtj[0][0][lane];
+            self.jtr[0][lane] += d.jtr[0][lane];
+            self.ba[0][0][lane] += d.ba[0][0][lane];
+            self.bb[0][0][lane] += d.bb[0][0][lane];
+        }
+    }
+
     /// Adds one group of lanes: weights `w`, the metric's residuals `res`
     /// and derivatives `dres` at the model values `r`, Jacobian rows `jv`.
     #[inline(always)]
@@ -475,6 +526,7 @@ fn finish_lanes<const QN: usize, const COV: bool>(
     lay: &Layout,
     sums: &[LaneSums<QN>],
     mo: &Moments,
+    support: &[Largest],
 ) -> Acc {
     let lane_sum = |v: &[f64; LANES]| v.iter().sum::<f64>();
     let matrix = |m: &[[[f64; LANES]; QN]; QN]| -> [[f64; QN]; QN] {
@@ -498,6 +550,7 @@ fn finish_lanes<const QN: usize, const COV: bool>(
             lane_sum(&mo.err[2]),
             mo.err[3].iter().fold(0.0, |a: f64, &b| a.max(b)),
         ],
+        support,
     });
     assemble_acc::<QN>(lay, &blocks, &rhs, lane_sum(&mo.sse), cov)
 }
@@ -576,6 +629,11 @@ pub(crate) fn accumulate_all<M: FitModel>(
                 s.reg[i] += t.reg[i];
             }
             s.errors = super::FitErrors::add_sums(s.errors, t.errors);
+            s.support = std::mem::take(&mut s.support)
+                .into_iter()
+                .zip(&t.support)
+                .map(|(a, b)| a.merge(b))
+                .collect();
         }
         a
     };
@@ -618,6 +676,9 @@ pub(crate) struct Polished {
     /// The error measures at `x`, from the covariance pass (`None` without
     /// one).
     pub errors: Option<super::FitErrors>,
+    /// Each lobe's support at `x` (see [`Problem::lobe_support`]), from the
+    /// covariance pass (`None` without one).
+    pub support: Option<Vec<usize>>,
 }
 
 /// The parameter accessors of the layout.
@@ -650,6 +711,10 @@ impl<'a> Params<'a> {
         } else {
             self.free.mix
         }
+    }
+    /// Whether parameter `i` is a linear coefficient (a ρd or ρs).
+    fn is_coefficient(&self, i: usize) -> bool {
+        i < self.lay.axis(0)
     }
     fn bounds(&self, i: usize) -> (f64, f64) {
         let start = self.lay.axis(0);
@@ -732,14 +797,24 @@ impl Probe {
         let active = active_set(&ps, x, &acc);
         let gain = match bounded_delta(&acc.jtj, &acc, &ps, x, &active, INITIAL_DAMPING) {
             Some((set, delta)) if acc.sse > 0.0 => {
-                predicted_gain(&acc.jtr, &acc.jtj, &set, &delta) / acc.sse
+                let pred = predicted_gain(&acc.jtr, &acc.jtj, &set, &delta);
+                let step = Promise {
+                    hessian: &acc.jtj,
+                    acc: &acc,
+                    active: &active,
+                    lambda: INITIAL_DAMPING,
+                };
+                step.beyond_coefficients(metric, &ps, x, pred) / acc.sse
             }
             _ => 0.0,
         };
         Probe { acc, gain }
     }
 
-    /// The promised share (0 where no step is possible; may be NaN).
+    /// The promised share (0 where no step is possible; may be NaN); under a
+    /// linear metric, the share beyond what the linear coefficients alone
+    /// gain (see [`Promise::beyond_coefficients`]), so that a start whose
+    /// coefficients come from a subsample is judged by its shapes.
     pub fn gain(&self) -> f64 {
         self.gain
     }
@@ -783,6 +858,36 @@ fn predicted_gain(
         }
     }
     pred
+}
+
+/// A step's quadratic model: the Hessian, the pass it was built from, the
+/// parameters it moves and its damping.
+struct Promise<'s> {
+    hessian: &'s DMatrix<f64>,
+    acc: &'s Acc,
+    active: &'s [usize],
+    lambda: f64,
+}
+
+impl Promise<'_> {
+    /// The part of `pred`, the gain the step promises, that the linear
+    /// coefficients moved alone would not get. Under a linear metric the
+    /// error is exactly quadratic in the coefficients, so their part of a
+    /// promise is kept to rounding and the rest measures how far the shapes
+    /// (and the mix) are from their minimum. Under `log`, `pred` itself.
+    fn beyond_coefficients(&self, metric: Metric, ps: &Params<'_>, x: &Solution, pred: f64) -> f64 {
+        if !metric.is_linear() {
+            return pred;
+        }
+        let alone: Vec<usize> = (self.active.iter().copied())
+            .filter(|&i| ps.is_coefficient(i))
+            .collect();
+        let part = bounded_delta(self.hessian, self.acc, ps, x, &alone, self.lambda)
+            .map_or(0.0, |(set, delta)| {
+                predicted_gain(&self.acc.jtr, self.hessian, &set, &delta)
+            });
+        (pred - part).max(0.0)
+    }
 }
 
 /// [`polish`] from the start's first pass `acc` (the pass at `x`).
@@ -834,7 +939,7 @@ pub(crate) fn polish_from<'a, M: FitModel>(
             }
         }
     }
-    let (std_err, noise, jtj, errors) = if run.covariance {
+    let (std_err, noise, jtj, errors, support) = if run.covariance {
         // the covariance pass at the final point, over every sample (the
         // last step's own pass where that was one, see `SPECULATE`)
         let speculated = steps.speculated_at.borrow();
@@ -846,13 +951,12 @@ pub(crate) fn polish_from<'a, M: FitModel>(
                 accumulate_all(pr, metric, &x, free, true)
             };
         let (std_err, noise) = sandwich(pr, &steps.ps, &x, &final_pass);
-        let errors = final_pass
-            .cov
-            .as_ref()
-            .map(|c| super::FitErrors::from_sums(c.errors));
-        (std_err, noise, final_pass.jtj, errors)
+        let cov = final_pass.cov.as_ref();
+        let errors = cov.map(|c| super::FitErrors::from_sums(c.errors));
+        let support = cov.map(|c| c.support.iter().map(Largest::support).collect());
+        (std_err, noise, final_pass.jtj, errors, support)
     } else {
-        (vec![None; p], None, acc.jtj.clone(), None)
+        (vec![None; p], None, acc.jtj.clone(), None, None)
     };
     acc.sse = acc.sse.max(0.0);
     x.sse = acc.sse;
@@ -865,6 +969,7 @@ pub(crate) fn polish_from<'a, M: FitModel>(
         jtj,
         noise,
         errors,
+        support,
     }
 }
 
@@ -880,7 +985,11 @@ enum Step {
 /// the minimum that its verifying pass is made the covariance pass (once a
 /// polish): the next step then promises almost nothing, the polish stops,
 /// and that pass serves as the final one (Phong on a 1M-row table: two
-/// passes over the table instead of three). A covariance pass visits every
+/// passes over the table instead of three). Under a linear metric only the
+/// promise beyond the coefficients' part counts (see
+/// [`Promise::beyond_coefficients`]): that part is exact, so a start whose
+/// coefficients come from the search's subsample is one step from the
+/// minimum too. A covariance pass visits every
 /// row, where a plain one leaves out those no lobe reaches, so a guess that
 /// turns out wrong costs one pass's difference.
 const SPECULATE: f64 = 1e-6;
@@ -1060,9 +1169,15 @@ impl<M: FitModel> Steps<'_, '_, '_, M> {
                 None
             } else {
                 extra += 1;
+                let promise = Promise {
+                    hessian: &hessian,
+                    acc,
+                    active,
+                    lambda: *lambda,
+                };
                 let cov = self.covariance
                     && self.speculated_at.borrow().is_none()
-                    && pred < SPECULATE * acc.sse;
+                    && promise.beyond_coefficients(self.metric, ps, x, pred) < SPECULATE * acc.sse;
                 if cov {
                     *self.speculated_at.borrow_mut() = Some(xn.clone());
                 }

@@ -418,17 +418,6 @@ impl<'a, M: FitModel> Problem<'a, M> {
             .unwrap_or(0)
     }
 
-    /// The end of the samples a lobe can reach at all: the others (below
-    /// the horizon, or where the model's lobe is exactly 0) are never given
-    /// to the model's lobe.
-    pub fn reachable_end(&self) -> usize {
-        if self.lobes == 0 {
-            0
-        } else {
-            self.bucket_start[BUCKETS + 1]
-        }
-    }
-
     /// Number of leading samples some lobe at `shapes` may reach (0 without
     /// a lobe).
     pub fn active_end(&self, shapes: &[&[f64]]) -> usize {
@@ -918,13 +907,14 @@ pub(crate) const SUPPORT_CAP: usize = 32;
 /// A lobe's largest |value| over some samples, and its [`SUPPORT_CAP`]
 /// largest values at samples of weight > 0 (in decreasing order).
 #[derive(Clone, Default)]
-struct Largest {
+pub(crate) struct Largest {
     peak: f64,
     top: Vec<f64>,
 }
 
 impl Largest {
-    fn add(&mut self, a: f64, weighted: bool) {
+    /// Takes in the value `a`, at a sample of weight > 0 if `weighted`.
+    pub(crate) fn add(&mut self, a: f64, weighted: bool) {
         self.peak = self.peak.max(a);
         if !weighted || a.is_nan() {
             return;
@@ -939,7 +929,8 @@ impl Largest {
         self.top.insert(at, a);
     }
 
-    fn merge(mut self, other: &Largest) -> Largest {
+    /// Both sets of samples' values.
+    pub(crate) fn merge(mut self, other: &Largest) -> Largest {
         self.peak = self.peak.max(other.peak);
         for &a in &other.top {
             self.add(a, true);
@@ -949,7 +940,7 @@ impl Largest {
 
     /// Values at least 10⁻³ of the peak (0 for a lobe that is 0 or NaN
     /// everywhere).
-    fn support(&self) -> usize {
+    pub(crate) fn support(&self) -> usize {
         if self.peak.is_nan() || self.peak <= 0.0 {
             return 0;
         }

@@ -387,10 +387,19 @@ fn fit_options<M: FitModel + Into<Material>>(
     } else {
         std::iter::once(u).chain(others).collect()
     };
+    // Under a linear metric the polish's first step gets the coefficients
+    // exactly (the error is quadratic in them), so a start searched on the
+    // subsample keeps the subsample's, and the table's pass of a linear
+    // solve is saved (see `Promise::beyond_coefficients`).
+    let from_search = config.metric.is_linear() && obj.scan.is_some() && !space.axes.is_empty();
     let starts = starts
         .iter()
         .map(|u| {
-            let x = obj.linear(&space.shapes(u));
+            let x = if from_search {
+                obj.search_linear(&space.shapes(u))
+            } else {
+                obj.linear(&space.shapes(u))
+            };
             trace.push(x.sse);
             x
         })
@@ -450,7 +459,11 @@ fn fit_options<M: FitModel + Into<Material>>(
         free: &free,
         mix_fixed: obj.mix_fixed.as_deref(),
         jtj: &polished.jtj,
-        support: obj.problem.lobe_support(&polished.x),
+        // (the final polish's covariance pass has counted it)
+        support: polished
+            .support
+            .clone()
+            .unwrap_or_else(|| obj.problem.lobe_support(&polished.x)),
     };
     let (material, params, std_errors, undetermined, more_notes) = assemble::<M>(&fitted)?;
     notes.extend(more_notes);
@@ -566,7 +579,9 @@ fn polish_best<'a, M: FitModel>(
 /// near it are cheaper there. (From the search's point on the MERL table
 /// Ward–Dür promises 10⁻³ and took up to 27 passes over every row;
 /// Cook–Torrance on its own noisy 1M-row table promises 10⁻⁸ and takes one
-/// step.)
+/// step.) Under a linear metric the share is the one beyond what the
+/// coefficients alone gain (`Probe::gain`): a start keeps the search
+/// subsample's coefficients, and their error is no distance to cover.
 const FAR_GAIN: f64 = 1e-5;
 
 /// The polish of `x` on the whole table with its covariance; a start far
