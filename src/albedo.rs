@@ -233,8 +233,11 @@ fn frame(c: DVec3) -> (DVec3, DVec3) {
 /// The direction at angle α from c, β around it.
 #[inline]
 fn at(c: DVec3, t1: DVec3, t2: DVec3, alpha: f64, beta: f64) -> DVec3 {
-    let (sa, ca) = alpha.sin_cos();
-    let (sb, cb) = beta.sin_cos();
+    at_sin_cos(c, t1, t2, alpha.sin_cos(), beta.sin_cos())
+}
+
+/// [`at`] from (sin α, cos α) and (sin β, cos β).
+fn at_sin_cos(c: DVec3, t1: DVec3, t2: DVec3, (sa, ca): (f64, f64), (sb, cb): (f64, f64)) -> DVec3 {
     ca * c + sa * (cb * t1 + sb * t2)
 }
 
@@ -263,12 +266,15 @@ fn nodes(c: DVec3, sigma: f64, res: Resolution) -> Nodes {
         weights: Vec::new(),
     };
     let mut arc = Vec::new();
+    // the full rings' angles β, the same on every ring
+    let h = TAU / res.ring as f64;
+    let ring: Vec<(f64, f64)> = (0..res.ring).map(|k| (k as f64 * h).sin_cos()).collect();
     for (alpha, wa) in radial {
         let (sa, ca) = alpha.sin_cos();
         // above the horizon: ca·c_z + sa·t1_z·cos β > 0 (t1_z = sin θc ≥ 0)
         let (a, b) = (ca * c.z, sa * t1.z);
-        let mut push = |beta: f64, wb: f64| {
-            let d = at(c, t1, t2, alpha, beta);
+        let mut push = |beta: (f64, f64), wb: f64| {
+            let d = at_sin_cos(c, t1, t2, (sa, ca), beta);
             if d.z > 0.0 {
                 out.dirs.push(d);
                 out.weights.push(wa * wb * sa * d.z);
@@ -276,9 +282,8 @@ fn nodes(c: DVec3, sigma: f64, res: Resolution) -> Nodes {
         };
         if a - b.abs() >= 0.0 {
             // the whole ring is above the horizon: periodic trapezoid rule
-            let h = TAU / res.ring as f64;
-            for k in 0..res.ring {
-                push(k as f64 * h, h);
+            for &beta in &ring {
+                push(beta, h);
             }
         } else if a + b.abs() > 0.0 {
             // the arc |β| < β0 with cos β0 = −a/b
@@ -292,7 +297,7 @@ fn nodes(c: DVec3, sigma: f64, res: Resolution) -> Nodes {
                 &mut arc,
             );
             for &(beta, wb) in &arc {
-                push(beta, wb);
+                push(beta.sin_cos(), wb);
             }
         }
     }
