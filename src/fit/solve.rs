@@ -319,10 +319,21 @@ fn screen_candidates<M: FitModel + Into<Material>>(
     }
     let stride = samples.len().div_ceil(CHOICE_SUBSAMPLE_ROWS);
     let sub = samples.every(stride);
+    // one task per candidate: the subsample's passes are one or two
+    // chunks, too few to keep both cores busy on one fit
+    let fitted = crate::par::map_each(candidates.len(), |k| {
+        fit_options::<M>(
+            &sub,
+            config,
+            candidates[k].clone(),
+            Instant::now(),
+            Vec::new(),
+        )
+    });
     let mut scored = Vec::with_capacity(candidates.len());
     let mut screened = Screened::default();
-    for o in candidates {
-        let (r, _) = fit_options::<M>(&sub, config, o.clone(), Instant::now(), Vec::new())?;
+    for (fit, o) in fitted.into_iter().zip(candidates) {
+        let (r, _) = fit?;
         screened.evaluations += r.evaluations;
         screened.iterations += r.iterations;
         scored.push((r.error.metric_rmse, o));
