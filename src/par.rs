@@ -81,7 +81,11 @@ where
 }
 
 /// Applies `f` to consecutive chunks of `0..n` (in parallel when enabled)
-/// and combines the results with `combine`; `empty` is the neutral value.
+/// and combines the results with `combine` in chunk order; `empty` is the
+/// neutral value. The order is fixed, whatever the threads' schedule, so a
+/// floating-point sum comes out the same bit for bit from run to run (a
+/// parallel tree reduction combines its parts in an order that follows the
+/// work stealing).
 pub fn chunked_reduce<T, F, C>(
     n: usize,
     chunk: usize,
@@ -100,13 +104,52 @@ where
     {
         if chunks > 1 {
             use rayon::prelude::*;
-            return (0..chunks)
+            let parts: Vec<T> = (0..chunks)
                 .into_par_iter()
                 .map(|i| f(i * chunk..((i + 1) * chunk).min(n)))
-                .reduce(&empty, &combine);
+                .collect();
+            return parts.into_iter().fold(empty(), combine);
         }
     }
     (0..chunks).fold(empty(), |acc, i| {
         combine(acc, f(i * chunk..((i + 1) * chunk).min(n)))
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::chunked_reduce;
+
+    /// Chunk sums combined in chunk order, from 0, whatever the schedule:
+    /// on values whose sum depends on the order of its additions (sizes
+    /// from 10⁻⁸ to 10⁸), every run equals that fold bit for bit (a tree
+    /// reduction's order differs from it).
+    #[test]
+    fn chunked_reduce_combines_in_chunk_order() {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let x: Vec<f64> = (0..200_000)
+            .map(|_| {
+                state = state
+                    .wrapping_mul(6_364_136_223_846_793_005)
+                    .wrapping_add(1_442_695_040_888_963_407);
+                let u = (state >> 11) as f64 / (1u64 << 53) as f64;
+                (u - 0.5) * 10f64.powf(16.0 * u - 8.0)
+            })
+            .collect();
+        let chunk = 1000;
+        let sum = |r: std::ops::Range<usize>| x[r].iter().sum::<f64>();
+        let want = (0..x.len().div_ceil(chunk))
+            .map(|i| sum(i * chunk..((i + 1) * chunk).min(x.len())))
+            .fold(0.0, |a, b| a + b);
+        // the order matters for these values
+        let reversed = (0..x.len().div_ceil(chunk))
+            .rev()
+            .map(|i| sum(i * chunk..((i + 1) * chunk).min(x.len())))
+            .fold(0.0, |a, b| a + b);
+        assert_ne!(want.to_bits(), reversed.to_bits());
+        for _ in 0..20 {
+            let got = chunked_reduce(x.len(), chunk, || 0.0, sum, |a, b| a + b);
+            assert_eq!(got.to_bits(), want.to_bits(), "{got:e} vs {want:e}");
+        }
+    }
 }
