@@ -579,6 +579,31 @@ mod polish_sums {
         }
     }
 
+    /// `samples` rows of Phong ρd = 0.3, ρs = 0.5, f = 40 with
+    /// multiplicative noise `noise`.
+    fn noisy_phong(samples: usize, seed: u64, noise: f64) -> crate::SampleSet {
+        let truth = Material::from_args("phong", "rho_d=0.3,rho_s=0.5,f=40").unwrap();
+        let config = SynthConfig {
+            samples,
+            seed,
+            noise: crate::fit::synth::Noise {
+                multiplicative: noise,
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        synthesize(&truth, &config).unwrap()
+    }
+
+    /// A polish of up to 50 steps ending in its covariance pass.
+    fn covariance_run() -> crate::fit::polish::Run<'static, 'static, Phong> {
+        crate::fit::polish::Run {
+            max_iter: 50,
+            covariance: true,
+            screen: None,
+        }
+    }
+
     /// A row of weight 0 is left out whatever its values: with a lobe value
     /// there that overflows to ∞, every sum of a pass (and of the
     /// covariance pass) is finite and equal, bit for bit, to the sums with
@@ -625,26 +650,11 @@ mod polish_sums {
     /// table, under a linear and a non-linear metric.
     #[test]
     fn polish_final_sums_are_those_of_its_final_point() {
-        use crate::fit::polish::{polish, Run};
-        use crate::fit::synth::Noise;
-        let truth = Material::from_args("phong", "rho_d=0.3,rho_s=0.5,f=40").unwrap();
-        let config = SynthConfig {
-            samples: 20_000,
-            seed: 5,
-            noise: Noise {
-                multiplicative: 0.02,
-                ..Noise::default()
-            },
-            ..Default::default()
-        };
-        let s = synthesize(&truth, &config).unwrap();
+        use crate::fit::polish::polish;
+        let s = noisy_phong(20_000, 5, 0.02);
         let opts = mirror_phong();
         let free = phong_free();
-        let run = Run::<Phong> {
-            max_iter: 50,
-            covariance: true,
-            screen: None,
-        };
+        let run = covariance_run();
         for metric in [Metric::L2, Metric::Log] {
             let pr = Problem::<Phong>::new(&s, metric, opts, 1);
             let best = polish(&pr, metric, phong_at(0.25, 0.6, 30.0), &free, &run);
@@ -694,18 +704,7 @@ mod polish_sums {
     #[test]
     fn pass_sums_equal_a_plain_loop_over_every_row() {
         use crate::bases::FitModel;
-        use crate::fit::synth::Noise;
-        let truth = Material::from_args("phong", "rho_d=0.3,rho_s=0.5,f=40").unwrap();
-        let config = SynthConfig {
-            samples: 7000,
-            seed: 17,
-            noise: Noise {
-                multiplicative: 0.03,
-                ..Noise::default()
-            },
-            ..Default::default()
-        };
-        let full = synthesize(&truth, &config).unwrap();
+        let full = noisy_phong(7000, 17, 0.03);
         let idx: Vec<usize> = (0..full.len()).collect();
         let scale: Vec<f64> = idx.iter().map(|k| 0.5 * (k % 4) as f64).collect();
         let s = full.select_weighted(&idx, &scale);
@@ -843,25 +842,10 @@ mod polish_sums {
     /// the whole step's.
     #[test]
     fn a_start_off_in_its_coefficients_alone_is_one_step_away() {
-        use crate::fit::polish::{polish, Probe, Run};
-        use crate::fit::synth::Noise;
-        let truth = Material::from_args("phong", "rho_d=0.3,rho_s=0.5,f=40").unwrap();
-        let config = SynthConfig {
-            samples: 20_000,
-            seed: 29,
-            noise: Noise {
-                multiplicative: 0.02,
-                ..Noise::default()
-            },
-            ..Default::default()
-        };
-        let s = synthesize(&truth, &config).unwrap();
+        use crate::fit::polish::{polish, Probe};
+        let s = noisy_phong(20_000, 29, 0.02);
         let free = phong_free();
-        let run = Run::<Phong> {
-            max_iter: 50,
-            covariance: true,
-            screen: None,
-        };
+        let run = covariance_run();
         for metric in [Metric::L2, Metric::Log] {
             let pr = Problem::<Phong>::new(&s, metric, mirror_phong(), 1);
             let best = polish(&pr, metric, phong_at(0.25, 0.6, 30.0), &free, &run);

@@ -138,14 +138,10 @@ mod tests {
             .collect();
         let chunk = 1000;
         let sum = |r: std::ops::Range<usize>| x[r].iter().sum::<f64>();
-        let want = (0..x.len().div_ceil(chunk))
-            .map(|i| sum(i * chunk..((i + 1) * chunk).min(x.len())))
-            .fold(0.0, |a, b| a + b);
+        let parts: Vec<f64> = x.chunks(chunk).map(|c| c.iter().sum()).collect();
+        let want = parts.iter().fold(0.0, |a, b| a + b);
         // the order matters for these values
-        let reversed = (0..x.len().div_ceil(chunk))
-            .rev()
-            .map(|i| sum(i * chunk..((i + 1) * chunk).min(x.len())))
-            .fold(0.0, |a, b| a + b);
+        let reversed = parts.iter().rev().fold(0.0, |a, b| a + b);
         assert_ne!(want.to_bits(), reversed.to_bits());
         for _ in 0..20 {
             let got = chunked_reduce(x.len(), chunk, || 0.0, sum, |a, b| a + b);

@@ -989,9 +989,9 @@ enum Step {
 /// promise beyond the coefficients' part counts (see
 /// [`Promise::beyond_coefficients`]): that part is exact, so a start whose
 /// coefficients come from the search's subsample is one step from the
-/// minimum too. A covariance pass visits every
-/// row, where a plain one leaves out those no lobe reaches, so a guess that
-/// turns out wrong costs one pass's difference.
+/// minimum too. A covariance pass visits every row, where a plain one
+/// leaves out those no lobe reaches, so a guess that turns out wrong costs
+/// one pass's difference.
 const SPECULATE: f64 = 1e-6;
 
 /// Largest damping tried before the point is taken as a minimum: the
