@@ -173,6 +173,41 @@ fn iteration_limits_are_not_converged_and_the_trace_ends_at_the_error() {
     assert_eq!(r.trace.last().unwrap()[1], r.error.metric_rmse);
 }
 
+/// A two-coordinate shape (glTF's roughness and metallic, the base colour
+/// fixed) whose minimum lies on a bound or just inside one is located
+/// there: by the search alone (no polish, so its minima are located
+/// exactly, the bound's end settled by one point inside it) and by the
+/// search and polish (the search on this whole table locates its basin, the
+/// polish the rest).
+#[test]
+fn a_shape_on_or_near_its_bound_is_located_there() {
+    let fixed = Fixed::parse(
+        "rho_d=0,rho_s=1,base_color=0.6",
+        &[ModelKind::Gltf.params()],
+    )
+    .unwrap();
+    for metallic in [1.0, 0.995, 0.0, 0.004] {
+        let args = format!("base_color=0.6,roughness=0.35,metallic={metallic}");
+        let s = table(&Material::from_args("gltf", &args).unwrap(), 4_000, None);
+        for (polish_iters, tol) in [(0, 1e-5), (100, 1e-8)] {
+            let c = FitConfig {
+                fixed: fixed.clone(),
+                polish_iters,
+                ..FitConfig::default()
+            };
+            let r = crate::fit::fit(&s, ModelKind::Gltf, &c).unwrap();
+            let m = num(&r.params["metallic"])[0];
+            let rough = num(&r.params["roughness"])[0];
+            let ctx = format!("{args}, polish_iters {polish_iters}");
+            assert!((m - metallic).abs() <= tol, "{ctx}: metallic {m}");
+            assert!(
+                (rough - 0.35).abs() <= tol * 0.35,
+                "{ctx}: roughness {rough}"
+            );
+        }
+    }
+}
+
 #[test]
 fn two_lobes_of_different_sharpness_are_both_recovered() {
     let lobe = |rd: f64, rs: f64, m: f64| {

@@ -23,6 +23,10 @@ pub(crate) struct Found {
     /// minima), best first: for a metric whose search objective is only
     /// linearised (`log`) the polish decides between them.
     pub others: Vec<Vec<f64>>,
+    /// How many of `others` (the first ones) may hold the minimum: located
+    /// to their basins only, their errors are within [`BASIN_MARGIN`] of the
+    /// best's (0 where the minima are located exactly).
+    pub contenders: usize,
     /// Grid points and solver iterations.
     pub iterations: u64,
     /// Whether the solver met its tolerance.
@@ -37,6 +41,10 @@ pub(crate) struct SearchSettings {
     pub max_iters: u64,
     /// How closely the line searches locate a minimum.
     pub precision: Precision,
+    /// Whether a polish follows (one that may take steps): the search on a
+    /// whole table then leaves the last digits of a minimum in two or more
+    /// coordinates to it (see [`search`]).
+    pub polished: bool,
 }
 
 /// How closely the search locates its minima: to the working precision of
@@ -161,12 +169,35 @@ pub(crate) fn search<M: FitModel>(
     // The solver from each of the grid's best local minima: a narrow basin
     // (a sharp lobe) may sit a few cells from a broad one that the grid
     // rates better.
+    //
+    // In two or more coordinates Brent's line searches locate each start's
+    // minimum to its basin first. The exact cycles along a long valley were
+    // most of a search's passes (glTF on a 20k-row table: 3 starts of ~210
+    // evaluations each after a 121-point grid; in a narrow valley across
+    // the axes 6 cycles of ~40 and still gaining). On a subsample only the
+    // best (with any close enough that its exact minimum may be lower, see
+    // [`BASIN_MARGIN`]) goes on to the working precision, so that the
+    // polish of the whole table starts at the subsample's minimum; a search
+    // on the whole table that a polish follows leaves that to the polish,
+    // whose Gauss–Newton steps cross a valley in a few passes where the
+    // cycles creep along it, and names those close ones as contenders.
+    let staged = settings.precision == Precision::Exact
+        && space.axes.len() > 1
+        && matches!(settings.solver, SolverKind::Brent | SolverKind::Linear);
+    let first = SearchSettings {
+        precision: if staged {
+            Precision::Basin
+        } else {
+            settings.precision
+        },
+        ..settings.clone()
+    };
     let mut found: Vec<(Vec<f64>, f64, bool)> = Vec::new();
     for start in local_minima(&points, &costs, &steps, STARTS) {
         let u0 = points[start].clone();
         let (u, iters, converged) = match settings.solver {
             SolverKind::Brent | SolverKind::Linear => {
-                coordinate_brent(obj, space, &u0, &steps, reach, settings, trace)?
+                coordinate_brent(obj, space, &u0, &steps, reach, &first, trace)?
             }
             SolverKind::NelderMead => nelder_mead(obj, space, &u0, &steps, settings, trace)?,
             SolverKind::Lbfgs => lbfgs(obj, space, &u0, settings, trace)?,
@@ -180,6 +211,42 @@ pub(crate) fn search<M: FitModel>(
         found.push((u, e, converged));
     }
     found.sort_by(|a, b| a.1.total_cmp(&b.1));
+    let mut contenders = 0;
+    if staged {
+        // the distinct basins (starts that ended in one are taken once)
+        // within the margin, best first
+        let best = found.first().map_or(f64::INFINITY, |f| f.1);
+        let same = |a: &[f64], b: &[f64]| {
+            a.iter()
+                .zip(b)
+                .zip(&steps)
+                .all(|((x, y), s)| (x - y).abs() <= SAME_BASIN * s)
+        };
+        let mut close: Vec<(Vec<f64>, f64, bool)> = Vec::new();
+        let mut rest = Vec::new();
+        for f in found {
+            if f.1 <= best * (1.0 + BASIN_MARGIN) && !close.iter().any(|c| same(&c.0, &f.0)) {
+                close.push(f);
+            } else {
+                rest.push(f);
+            }
+        }
+        if obj.scan.is_some() || !settings.polished {
+            for f in &mut close {
+                let (u, iters, converged) =
+                    coordinate_brent(obj, space, &f.0, &steps, EXACT_REACH, settings, trace)?;
+                iterations += iters;
+                let e = cost(obj, space, &u);
+                if e <= f.1 {
+                    *f = (u, e, converged);
+                }
+            }
+            close.sort_by(|a, b| a.1.total_cmp(&b.1));
+        } else {
+            contenders = close.len() - 1;
+        }
+        found = close.into_iter().chain(rest).collect();
+    }
     let mut it = found.into_iter();
     let (u, _, converged) = it
         .next()
@@ -187,6 +254,7 @@ pub(crate) fn search<M: FitModel>(
     Ok(Found {
         u,
         others: it.map(|(u, _, _)| u).collect(),
+        contenders,
         iterations,
         converged,
     })
@@ -194,6 +262,24 @@ pub(crate) fn search<M: FitModel>(
 
 /// Starts of the local solver: at most this many of the grid's local minima.
 const STARTS: usize = 3;
+
+/// A start whose minimum, located to its basin, is within this share of the
+/// best start's may be the lower one: it is located exactly too, or
+/// polished. Located to its basin, an error is above the basin's minimum by
+/// about the last cycle's gain (10⁻⁷ of it), more where the cycles crawl
+/// along a valley up to their limit (glTF on 20k-row tables: 5·10⁻⁸ and
+/// 10⁻¹²), so this is a wide berth.
+const BASIN_MARGIN: f64 = 1e-3;
+
+/// Basin minima closer than this share of a grid cell along every axis are
+/// one basin's (the basin tolerance places them within 10⁻³ of a line's
+/// parameter).
+const SAME_BASIN: f64 = 0.01;
+
+/// The first step of the exact line searches from a basin's located
+/// minimum, in grid cells: that point is within a small share of a cell of
+/// the exact one (the basin tolerance is 10⁻³ of the line's parameter).
+const EXACT_REACH: f64 = 0.1;
 
 /// The indices of the `k` lowest grid points that are local minima: no
 /// point within one grid cell along every axis is lower.
@@ -335,8 +421,30 @@ impl LinePoint {
         };
         let (lo, hi) = (bracket.0.min(bracket.1), bracket.0.max(bracket.1));
         let (mut s_best, mut e_best) = if fb < f0 { (b, fb) } else { (0.0, f0) };
-        if hi > lo {
-            let (s, e, n, met) = line_min(obj, space, &at, (lo, hi), settings, trace)?;
+        // the tolerances are in the coordinates: s is in units of dir
+        let length = dir.iter().fold(0.0f64, |m, d| m.max(d.abs()));
+        let (rel, abs) = settings.precision.line_tolerance();
+        let tolerance = |s: f64| rel * s.abs() + abs / length.max(f64::MIN_POSITIVE);
+        // The best point so far on a range's end (a parameter on its
+        // bound): Brent's method in a bracket ending there only creeps up to
+        // the end, a few per cent a step (30 evaluations from a cell away);
+        // a point one tolerance inside settles it.
+        let on_end = (s_best == s_min && lo == s_min) || (s_best == s_max && hi == s_max);
+        let settled = on_end && {
+            let inward = if s_best == s_max {
+                s_best - tolerance(s_best)
+            } else {
+                s_best + tolerance(s_best)
+            };
+            eval(inside(inward)) >= e_best
+        };
+        if hi > lo && !settled {
+            let line = Line {
+                at: &at,
+                bracket: (lo, hi),
+                length,
+            };
+            let (s, e, n, met) = line_min(obj, space, &line, settings, trace)?;
             self.iters += n;
             self.converged &= met;
             if e < e_best {
@@ -388,31 +496,43 @@ fn line_span(space: &ShapeSpace, u: &[f64], dir: &[f64]) -> (f64, f64) {
     span
 }
 
-/// Brent's method on s ↦ the cost at `at(s)` within `bracket`: the best s,
+/// A line of the search: the coordinates `at(s)`, the bracket of s to
+/// search and the length of a unit of s in the coordinates (the largest
+/// component of the direction).
+struct Line<'f> {
+    at: &'f dyn Fn(f64) -> Vec<f64>,
+    bracket: (f64, f64),
+    length: f64,
+}
+
+/// Brent's method on s ↦ the cost at `line.at(s)` within its bracket, to
+/// the precision's tolerances in the coordinates (a short direction, such as
+/// a converging cycle's displacement, needs fewer digits of s): the best s,
 /// its error, the iterations and whether it met its tolerance.
 fn line_min<M: FitModel>(
     obj: &Objective<'_, M>,
     space: &ShapeSpace,
-    at: &dyn Fn(f64) -> Vec<f64>,
-    bracket: (f64, f64),
+    line: &Line<'_>,
     settings: &SearchSettings,
     trace: &Trace,
 ) -> Result<(f64, f64, u64, bool)> {
-    struct Line<'b, 'a, M: FitModel> {
+    struct OnLine<'b, 'a, M: FitModel> {
         obj: &'b Objective<'a, M>,
         space: &'b ShapeSpace,
         at: &'b dyn Fn(f64) -> Vec<f64>,
     }
-    impl<M: FitModel> CostFunction for Line<'_, '_, M> {
+    impl<M: FitModel> CostFunction for OnLine<'_, '_, M> {
         type Param = f64;
         type Output = f64;
         fn cost(&self, s: &f64) -> std::result::Result<f64, argmin::core::Error> {
             Ok(cost(self.obj, self.space, &(self.at)(*s)))
         }
     }
-    let res = Executor::new(Line { obj, space, at }, {
+    let at = line.at;
+    let res = Executor::new(OnLine { obj, space, at }, {
         let (rel, abs) = settings.precision.line_tolerance();
-        BrentOpt::new(bracket.0, bracket.1).set_tolerance(rel, abs)
+        let (lo, hi) = line.bracket;
+        BrentOpt::new(lo, hi).set_tolerance(rel, abs / line.length.max(f64::MIN_POSITIVE))
     })
     .configure(|s| s.max_iters(settings.max_iters))
     .add_observer(trace.clone(), ObserverMode::Always)

@@ -374,12 +374,14 @@ fn fit_options<M: FitModel + Into<Material>>(
         scan_points: config.scan_points,
         max_iters: config.max_iters,
         precision: Precision::Exact,
+        polished: config.polish_iters > 0,
     };
-    let (u, others, mut iterations, searched_converged) = if space.axes.is_empty() {
-        (Vec::new(), Vec::new(), 0, true)
+    let (u, others, contenders, mut iterations, searched_converged) = if space.axes.is_empty() {
+        (Vec::new(), Vec::new(), 0, 0, true)
     } else {
         let found = search(&obj, &space, &settings, &trace)?;
-        (found.u, found.others, found.iterations, found.converged)
+        let f = found;
+        (f.u, f.others, f.contenders, f.iterations, f.converged)
     };
 
     let free = Free {
@@ -391,10 +393,13 @@ fn fit_options<M: FitModel + Into<Material>>(
         mix: obj.problem.mix && obj.mix_fixed.is_none(),
     };
     // A linear metric's search objective is exact: its best point is the
-    // one to polish. For `log` the search is linearised, so each local
-    // solution is polished on the true residuals and the best kept.
-    let starts = if config.metric.is_linear() {
-        vec![u]
+    // one to polish, with the contenders where the search located its minima
+    // to their basins only. For `log` the search is linearised, so each
+    // local solution is polished on the true residuals and the best kept.
+    let starts: Vec<Vec<f64>> = if config.metric.is_linear() {
+        std::iter::once(u)
+            .chain(others.into_iter().take(contenders))
+            .collect()
     } else {
         std::iter::once(u).chain(others).collect()
     };
