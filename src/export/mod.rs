@@ -37,6 +37,7 @@ use crate::models::{CookTorrance, Fresnel, Gltf, Material, ModelKind};
 use crate::spectrum::{Channels, RGB_WAVELENGTHS_NM};
 use crate::{Brdf, Error, Result, SampleSet, Spectrum};
 use serde::{Deserialize, Serialize};
+use std::cell::RefCell;
 
 /// A renderer's format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -355,8 +356,19 @@ pub fn refit_gltf(samples: &SampleSet, metric: Metric) -> Result<Material> {
         ),
         _ => Spectrum::Constant(0.5),
     };
-    // roughness and metallic for fixed colours at one dielectric amplitude
+    // roughness and metallic for fixed colours at one dielectric amplitude,
+    // each fit made once: the golden section's best point is where the
+    // alternation starts, and a round whose colours stay repeats its fit
+    let made: RefCell<Vec<(f64, Spectrum, Gltf)>> = RefCell::new(Vec::new());
     let shape_fit = |amp: f64, colours: &Spectrum| -> Result<Gltf> {
+        let known = made
+            .borrow()
+            .iter()
+            .find(|(a, c, _)| *a == amp && c == colours)
+            .map(|(_, _, g)| g.clone());
+        if let Some(g) = known {
+            return Ok(g);
+        }
         let (ior, w) = amplitude(amp);
         let mut cfg = config(
             metric,
@@ -369,7 +381,10 @@ pub fn refit_gltf(samples: &SampleSet, metric: Metric) -> Result<Material> {
             FixedValue::Spectrum(colours.clone()),
         )?;
         match fit::fit(samples, kind, &cfg)?.material {
-            Material::Gltf(g) => Ok(g),
+            Material::Gltf(g) => {
+                made.borrow_mut().push((amp, colours.clone(), g.clone()));
+                Ok(g)
+            }
             _ => Err(Error::param("model", "the gltf fit returned another model")),
         }
     };
@@ -507,8 +522,9 @@ fn golden_steps(f: impl Fn(f64) -> f64, lo: f64, hi: f64, steps: usize) -> f64 {
     let mid = 0.5 * (a + b);
     [lo, hi, mid]
         .into_iter()
-        .min_by(|p, q| f(*p).total_cmp(&f(*q)))
-        .unwrap_or(mid)
+        .map(|x| (x, f(x)))
+        .min_by(|p, q| p.1.total_cmp(&q.1))
+        .map_or(mid, |p| p.0)
 }
 
 /// A reflectance-like coefficient as linear sRGB in [0, 1] (a spectrum
