@@ -18,6 +18,7 @@ import math
 import os
 import random
 import subprocess
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
@@ -80,22 +81,32 @@ TARGETS = {"mitsuba": "xml", "gltf": "gltf", "materialx": "mtlx", "openpbr": "mt
 
 @pytest.fixture(scope="session")
 def exports(tmp_path_factory):
-    """Every material exported to every target (and Mitsuba's dict form)."""
+    """Every material exported to every target (and Mitsuba's dict form).
+
+    The exports run as parallel processes: those that go through a fit
+    (a Cook-Torrance or Phong material to glTF, MaterialX or OpenPBR) take
+    seconds each and keep one core only partly busy.
+    """
     d = tmp_path_factory.mktemp("exports")
-    out = {}
+    jobs = {}
     for name, (mat, _) in MATERIALS.items():
         src = d / f"{name}.json"
         src.write_text(json.dumps(mat))
         for target, ext in TARGETS.items():
-            f = d / f"{name}.{target}.{ext}"
-            subprocess.run([BRDFKIT, "export", str(src), "--to", target, "-o", str(f)],
-                           check=True, capture_output=True)
-            out[(name, target)] = f
-        f = d / f"{name}.mitsuba-dict.json"
-        subprocess.run([BRDFKIT, "export", str(src), "--to", "mitsuba", "-o", str(f)],
-                       check=True, capture_output=True)
-        out[(name, "mitsuba-dict")] = f
-    return out
+            jobs[(name, target)] = (src, target, d / f"{name}.{target}.{ext}")
+        jobs[(name, "mitsuba-dict")] = (src, "mitsuba", d / f"{name}.mitsuba-dict.json")
+
+    def run(job):
+        src, target, f = job
+        r = subprocess.run([BRDFKIT, "export", str(src), "--to", target, "-o", str(f)],
+                           capture_output=True, text=True)
+        if r.returncode != 0:
+            raise RuntimeError(f"brdfkit export {src.name} --to {target}: {r.stderr}")
+        return f
+
+    with ThreadPoolExecutor(max_workers=os.cpu_count() or 2) as pool:
+        files = dict(zip(jobs, pool.map(run, jobs.values())))
+    return files
 
 
 def random_pairs(n, seed):
