@@ -31,6 +31,7 @@ use brdfkit::models::{Material, ModelKind, ModelVisitor};
 use brdfkit::{Brdf, SampleSet, Spectrum};
 use std::f64::consts::PI;
 use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 const METRICS: [Metric; 2] = [Metric::Cosine, Metric::Log];
 
@@ -425,43 +426,73 @@ fn subsample(s: &SampleSet, max: usize) -> SampleSet {
 
 /// Fits every model under every metric and compares with the dense search;
 /// returns one line per case where brdfkit's loss is above the dense
-/// search's × (1 + 1e-6).
+/// search's × (1 + 1e-6). The cases run on every core (an atomic counter
+/// hands them out): the dense searches take minutes in all.
 fn check_table(name: &str, s: &SampleSet) -> Vec<String> {
-    let mut failures = Vec::new();
-    for &kind in CHECKED {
-        for metric in METRICS {
-            let t = std::time::Instant::now();
-            let config = FitConfig {
-                metric,
-                ..FitConfig::default()
-            };
-            let report = fit(s, kind, &config).expect("fit");
-            let ours = loss(&report.material, s, metric);
-            let (dense, at) = kind.visit(Dense { s, metric });
-            println!(
-                "{name:>22} {:>14} {:>7}: brdfkit {ours:.10e}  dense {dense:.10e}  ({:.2} s)",
-                kind.name(),
-                metric.name(),
-                t.elapsed().as_secs_f64()
-            );
-            if ours > dense * (1.0 + 1e-6) {
-                let shapes: Vec<String> = report
-                    .params
-                    .iter()
-                    .filter(|(k, _)| !k.starts_with("rho_"))
-                    .map(|(k, v)| format!("{k}={v:?}"))
-                    .collect();
-                failures.push(format!(
-                    "{name}, {kind}, {}: brdfkit's loss {ours:.8e} > the dense search's \
-                     {dense:.8e} (×{:.6}); brdfkit at {}, the dense search at {at}",
-                    metric.name(),
-                    ours / dense,
-                    shapes.join(",")
-                ));
-            }
-        }
+    let cases: Vec<(ModelKind, Metric)> = CHECKED
+        .iter()
+        .flat_map(|&k| METRICS.map(|m| (k, m)))
+        .collect();
+    let next = AtomicUsize::new(0);
+    let workers = std::thread::available_parallelism().map_or(2, |n| n.get());
+    let mut results: Vec<(usize, Option<String>)> = std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..workers)
+            .map(|_| {
+                scope.spawn(|| {
+                    let mut out = Vec::new();
+                    loop {
+                        let i = next.fetch_add(1, Ordering::Relaxed);
+                        let Some(&(kind, metric)) = cases.get(i) else {
+                            break;
+                        };
+                        out.push((i, check_case(name, s, kind, metric)));
+                    }
+                    out
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().expect("a case panicked"))
+            .collect()
+    });
+    results.sort_by_key(|r| r.0);
+    results.into_iter().filter_map(|r| r.1).collect()
+}
+
+/// One model under one metric on `s`: the failure line, if brdfkit's loss
+/// is above the dense search's × (1 + 1e-6).
+fn check_case(name: &str, s: &SampleSet, kind: ModelKind, metric: Metric) -> Option<String> {
+    let t = std::time::Instant::now();
+    let config = FitConfig {
+        metric,
+        ..FitConfig::default()
+    };
+    let report = fit(s, kind, &config).expect("fit");
+    let ours = loss(&report.material, s, metric);
+    let (dense, at) = kind.visit(Dense { s, metric });
+    println!(
+        "{name:>22} {:>14} {:>7}: brdfkit {ours:.10e}  dense {dense:.10e}  ({:.2} s)",
+        kind.name(),
+        metric.name(),
+        t.elapsed().as_secs_f64()
+    );
+    if ours <= dense * (1.0 + 1e-6) {
+        return None;
     }
-    failures
+    let shapes: Vec<String> = report
+        .params
+        .iter()
+        .filter(|(k, _)| !k.starts_with("rho_"))
+        .map(|(k, v)| format!("{k}={v:?}"))
+        .collect();
+    Some(format!(
+        "{name}, {kind}, {}: brdfkit's loss {ours:.8e} > the dense search's \
+         {dense:.8e} (×{:.6}); brdfkit at {}, the dense search at {at}",
+        metric.name(),
+        ours / dense,
+        shapes.join(",")
+    ))
 }
 
 fn assert_none(failures: &[String]) {

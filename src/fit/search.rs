@@ -25,7 +25,7 @@ pub(crate) struct Found {
     pub others: Vec<Vec<f64>>,
     /// How many of `others` (the first ones) may hold the minimum: located
     /// to their basins only, their errors are within [`BASIN_MARGIN`] of the
-    /// best's (0 where the minima are located exactly).
+    /// best's (0 where the minima are located exactly, see [`search`]).
     pub contenders: usize,
     /// Grid points and solver iterations.
     pub iterations: u64,
@@ -41,7 +41,7 @@ pub(crate) struct SearchSettings {
     pub max_iters: u64,
     /// How closely the line searches locate a minimum.
     pub precision: Precision,
-    /// Whether a polish follows (one that may take steps): the search on a
+    /// Whether a polish follows (one that may take steps): a search on a
     /// whole table then leaves the last digits of a minimum in two or more
     /// coordinates to it (see [`search`]).
     pub polished: bool,
@@ -170,18 +170,21 @@ pub(crate) fn search<M: FitModel>(
     // (a sharp lobe) may sit a few cells from a broad one that the grid
     // rates better.
     //
-    // In two or more coordinates Brent's line searches locate each start's
-    // minimum to its basin first. The exact cycles along a long valley were
-    // most of a search's passes (glTF on a 20k-row table: 3 starts of ~210
-    // evaluations each after a 121-point grid; in a narrow valley across
-    // the axes 6 cycles of ~40 and still gaining). On a subsample only the
-    // best (with any close enough that its exact minimum may be lower, see
-    // [`BASIN_MARGIN`]) goes on to the working precision, so that the
-    // polish of the whole table starts at the subsample's minimum; a search
-    // on the whole table that a polish follows leaves that to the polish,
-    // whose Gauss–Newton steps cross a valley in a few passes where the
-    // cycles creep along it, and names those close ones as contenders.
+    // In two or more coordinates on a whole table that a polish follows,
+    // Brent's line searches locate each start's minimum to its basin only,
+    // and the starts close enough to the best that their minimum may be
+    // lower (see [`BASIN_MARGIN`]) are named as contenders for the polish:
+    // its Gauss–Newton steps cross a narrow valley in a few passes where the
+    // coordinate cycles creep along it (glTF's roughness and metallic on a
+    // 20k-row table: 3 starts of ~210 evaluations each after a 121-point
+    // grid, 6 cycles of ~40 and still gaining). A search on a subsample
+    // locates its minima exactly: the polish of the whole table, whose
+    // passes cost the most, starts at the subsample's minimum (located to
+    // the basin first and then exactly, the cycles crept twice: Löw's ABC
+    // on the MERL table took 1351 search iterations against 966).
     let staged = settings.precision == Precision::Exact
+        && settings.polished
+        && obj.scan.is_none()
         && space.axes.len() > 1
         && matches!(settings.solver, SolverKind::Brent | SolverKind::Linear);
     let first = SearchSettings {
@@ -231,20 +234,7 @@ pub(crate) fn search<M: FitModel>(
                 rest.push(f);
             }
         }
-        if obj.scan.is_some() || !settings.polished {
-            for f in &mut close {
-                let (u, iters, converged) =
-                    coordinate_brent(obj, space, &f.0, &steps, EXACT_REACH, settings, trace)?;
-                iterations += iters;
-                let e = cost(obj, space, &u);
-                if e <= f.1 {
-                    *f = (u, e, converged);
-                }
-            }
-            close.sort_by(|a, b| a.1.total_cmp(&b.1));
-        } else {
-            contenders = close.len() - 1;
-        }
+        contenders = close.len().saturating_sub(1);
         found = close.into_iter().chain(rest).collect();
     }
     let mut it = found.into_iter();
@@ -264,8 +254,7 @@ pub(crate) fn search<M: FitModel>(
 const STARTS: usize = 3;
 
 /// A start whose minimum, located to its basin, is within this share of the
-/// best start's may be the lower one: it is located exactly too, or
-/// polished. Located to its basin, an error is above the basin's minimum by
+/// best start's may be the lower one: it is polished too. Located to its basin, an error is above the basin's minimum by
 /// about the last cycle's gain (10⁻⁷ of it), more where the cycles crawl
 /// along a valley up to their limit (glTF on 20k-row tables: 5·10⁻⁸ and
 /// 10⁻¹²), so this is a wide berth.
@@ -275,11 +264,6 @@ const BASIN_MARGIN: f64 = 1e-3;
 /// one basin's (the basin tolerance places them within 10⁻³ of a line's
 /// parameter).
 const SAME_BASIN: f64 = 0.01;
-
-/// The first step of the exact line searches from a basin's located
-/// minimum, in grid cells: that point is within a small share of a cell of
-/// the exact one (the basin tolerance is 10⁻³ of the line's parameter).
-const EXACT_REACH: f64 = 0.1;
 
 /// The indices of the `k` lowest grid points that are local minima: no
 /// point within one grid cell along every axis is lower.
