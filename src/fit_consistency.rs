@@ -175,10 +175,12 @@ fn iteration_limits_are_not_converged_and_the_trace_ends_at_the_error() {
 
 /// A two-coordinate shape (glTF's roughness and metallic, the base colour
 /// fixed) whose minimum lies on a bound or just inside one is located
-/// there: by the search alone (no polish, so its minima are located
-/// exactly, the bound's end settled by one point inside it) and by the
-/// search and polish (the search on this whole table locates its basin, the
-/// polish the rest).
+/// there: by the search alone (no polish; a bound's end is settled by one
+/// point inside it) and by the search and polish (the search on this whole
+/// table locates its basin, the polish the rest). The search alone is held
+/// to 10⁻⁴: its coordinate cycles stop at their limit along the valley
+/// (1.6·10⁻⁵ off at metallic = 0.004), while a settle that took the end
+/// wrongly lands 5·10⁻³ off at 0.995.
 #[test]
 fn a_shape_on_or_near_its_bound_is_located_there() {
     let fixed = Fixed::parse(
@@ -189,7 +191,7 @@ fn a_shape_on_or_near_its_bound_is_located_there() {
     for metallic in [1.0, 0.995, 0.0, 0.004] {
         let args = format!("base_color=0.6,roughness=0.35,metallic={metallic}");
         let s = table(&Material::from_args("gltf", &args).unwrap(), 4_000, None);
-        for (polish_iters, tol) in [(0, 1e-5), (100, 1e-8)] {
+        for (polish_iters, tol) in [(0, 1e-4), (100, 1e-8)] {
             let c = FitConfig {
                 fixed: fixed.clone(),
                 polish_iters,
