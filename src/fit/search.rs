@@ -219,16 +219,13 @@ pub(crate) fn search<M: FitModel>(
         // the distinct basins (starts that ended in one are taken once)
         // within the margin, best first
         let best = found.first().map_or(f64::INFINITY, |f| f.1);
-        let same = |a: &[f64], b: &[f64]| {
-            a.iter()
-                .zip(b)
-                .zip(&steps)
-                .all(|((x, y), s)| (x - y).abs() <= SAME_BASIN * s)
-        };
         let mut close: Vec<(Vec<f64>, f64, bool)> = Vec::new();
         let mut rest = Vec::new();
         for f in found {
-            if f.1 <= best * (1.0 + BASIN_MARGIN) && !close.iter().any(|c| same(&c.0, &f.0)) {
+            let seen = close
+                .iter()
+                .any(|c| within_cells(&c.0, &f.0, &steps, SAME_BASIN));
+            if f.1 <= best * (1.0 + BASIN_MARGIN) && !seen {
                 close.push(f);
             } else {
                 rest.push(f);
@@ -254,10 +251,11 @@ pub(crate) fn search<M: FitModel>(
 const STARTS: usize = 3;
 
 /// A start whose minimum, located to its basin, is within this share of the
-/// best start's may be the lower one: it is polished too. Located to its basin, an error is above the basin's minimum by
-/// about the last cycle's gain (10⁻⁷ of it), more where the cycles crawl
-/// along a valley up to their limit (glTF on 20k-row tables: 5·10⁻⁸ and
-/// 10⁻¹²), so this is a wide berth.
+/// best start's may be the lower one: it is polished too. Located to its
+/// basin, an error is above the basin's minimum by about the last cycle's
+/// gain (10⁻⁷ of it), more where the cycles crawl along a valley up to their
+/// limit (glTF on 20k-row tables: 5·10⁻⁸ and 10⁻¹²), so this is a wide
+/// berth.
 const BASIN_MARGIN: f64 = 1e-3;
 
 /// Basin minima closer than this share of a grid cell along every axis are
@@ -265,18 +263,21 @@ const BASIN_MARGIN: f64 = 1e-3;
 /// parameter).
 const SAME_BASIN: f64 = 0.01;
 
+/// Whether `a` and `b` are at most `cells` grid steps apart along every
+/// axis.
+fn within_cells(a: &[f64], b: &[f64], steps: &[f64], cells: f64) -> bool {
+    a.iter()
+        .zip(b)
+        .zip(steps)
+        .all(|((x, y), s)| (x - y).abs() <= cells * s)
+}
+
 /// The indices of the `k` lowest grid points that are local minima: no
 /// point within one grid cell along every axis is lower.
 fn local_minima(points: &[Vec<f64>], costs: &[f64], steps: &[f64], k: usize) -> Vec<usize> {
     let mut order: Vec<usize> = (0..points.len()).collect();
     order.sort_by(|&a, &b| costs[a].total_cmp(&costs[b]));
-    let near = |a: usize, b: usize| {
-        points[a]
-            .iter()
-            .zip(&points[b])
-            .zip(steps)
-            .all(|((x, y), s)| (x - y).abs() <= 1.01 * s)
-    };
+    let near = |a: usize, b: usize| within_cells(&points[a], &points[b], steps, 1.01);
     let mut out = Vec::new();
     for &i in &order {
         if out.len() == k {
@@ -405,10 +406,12 @@ impl LinePoint {
         };
         let (lo, hi) = (bracket.0.min(bracket.1), bracket.0.max(bracket.1));
         let (mut s_best, mut e_best) = if fb < f0 { (b, fb) } else { (0.0, f0) };
-        // the tolerances are in the coordinates: s is in units of dir
+        // the tolerances are in the coordinates: s is in units of dir, whose
+        // largest component is a unit of s in the coordinates
         let length = dir.iter().fold(0.0f64, |m, d| m.max(d.abs()));
         let (rel, abs) = settings.precision.line_tolerance();
-        let tolerance = |s: f64| rel * s.abs() + abs / length.max(f64::MIN_POSITIVE);
+        let abs = abs / length.max(f64::MIN_POSITIVE);
+        let tolerance = |s: f64| rel * s.abs() + abs;
         // The best point so far on a range's end (a parameter on its
         // bound): Brent's method in a bracket ending there only creeps up to
         // the end, a few per cent a step (30 evaluations from a cell away);
@@ -426,7 +429,7 @@ impl LinePoint {
             let line = Line {
                 at: &at,
                 bracket: (lo, hi),
-                length,
+                tolerance: (rel, abs),
             };
             let (s, e, n, met) = line_min(obj, space, &line, settings, trace)?;
             self.iters += n;
@@ -481,18 +484,18 @@ fn line_span(space: &ShapeSpace, u: &[f64], dir: &[f64]) -> (f64, f64) {
 }
 
 /// A line of the search: the coordinates `at(s)`, the bracket of s to
-/// search and the length of a unit of s in the coordinates (the largest
-/// component of the direction).
+/// search and Brent's relative and absolute tolerances on s (the
+/// precision's, in the coordinates: a short direction, such as a converging
+/// cycle's displacement, needs fewer digits of s).
 struct Line<'f> {
     at: &'f dyn Fn(f64) -> Vec<f64>,
     bracket: (f64, f64),
-    length: f64,
+    tolerance: (f64, f64),
 }
 
 /// Brent's method on s ↦ the cost at `line.at(s)` within its bracket, to
-/// the precision's tolerances in the coordinates (a short direction, such as
-/// a converging cycle's displacement, needs fewer digits of s): the best s,
-/// its error, the iterations and whether it met its tolerance.
+/// its tolerances: the best s, its error, the iterations and whether it met
+/// its tolerance.
 fn line_min<M: FitModel>(
     obj: &Objective<'_, M>,
     space: &ShapeSpace,
@@ -514,9 +517,8 @@ fn line_min<M: FitModel>(
     }
     let at = line.at;
     let res = Executor::new(OnLine { obj, space, at }, {
-        let (rel, abs) = settings.precision.line_tolerance();
-        let (lo, hi) = line.bracket;
-        BrentOpt::new(lo, hi).set_tolerance(rel, abs / line.length.max(f64::MIN_POSITIVE))
+        let ((lo, hi), (rel, abs)) = (line.bracket, line.tolerance);
+        BrentOpt::new(lo, hi).set_tolerance(rel, abs)
     })
     .configure(|s| s.max_iters(settings.max_iters))
     .add_observer(trace.clone(), ObserverMode::Always)

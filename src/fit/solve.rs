@@ -379,8 +379,7 @@ fn fit_options<M: FitModel + Into<Material>>(
     let (u, others, contenders, mut iterations, searched_converged) = if space.axes.is_empty() {
         (Vec::new(), Vec::new(), 0, 0, true)
     } else {
-        let found = search(&obj, &space, &settings, &trace)?;
-        let f = found;
+        let f = search(&obj, &space, &settings, &trace)?;
         (f.u, f.others, f.contenders, f.iterations, f.converged)
     };
 
