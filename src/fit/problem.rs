@@ -132,10 +132,13 @@ struct Sorted<G> {
 /// that the allocator reuses the blocks' memory from one fit to the next).
 const BLOCK_BITS: u32 = 13;
 
-/// The model's geometry and the sort key of the pairs of one block.
+/// The model's geometry, the sort key and the count of each key of the
+/// pairs of one block.
 struct Block<G> {
     geo: Vec<G>,
     key: Vec<u16>,
+    /// Rows per key 0..=[`BELOW`].
+    count: Vec<usize>,
 }
 
 /// The model's geometry and the sort key of pairs `start..start + len`: the
@@ -168,14 +171,19 @@ fn block<M: FitModel>(
         *k = if above { b as u16 } else { BELOW as u16 };
         *g = if above { *g } else { M::Geom::default() };
     }
-    Block { geo, key }
+    let mut count = vec![0usize; BELOW + 1];
+    for &k in &key {
+        count[usize::from(k)] += 1;
+    }
+    Block { geo, key, count }
 }
 
 /// Sorts the rows of `p` by reach bucket, and `columns` (one value per
 /// row each) with them: a counting sort, with one parallel pass for the
-/// keys and the geometry, one to count, one for each row's place, and one
-/// to scatter the geometry and the columns there (the geometry on one
-/// thread, the columns on another).
+/// keys, their counts per block and the geometry, and one to scatter the
+/// geometry and the columns to their places (the geometry on one thread,
+/// the columns on another, each placing the rows from the keys as it
+/// goes: no array of places is stored).
 fn sort_rows<M: FitModel>(
     opts: &M::Options,
     p: &crate::brdf::DirectionPairs,
@@ -190,31 +198,28 @@ fn sort_rows<M: FitModel>(
             || block::<M>(opts, p, start, size.min(n - start)),
         )
     });
-    let keys = || {
-        blocks
-            .iter()
-            .flat_map(|b| b.key.iter().map(|&k| usize::from(k)))
-    };
     let mut start = vec![0usize; BELOW + 2];
-    for b in keys() {
-        start[b + 1] += 1;
+    for b in &blocks {
+        for (s, c) in start[1..].iter_mut().zip(&b.count) {
+            *s += c;
+        }
     }
     for i in 1..start.len() {
         start[i] += start[i - 1];
     }
-    let mut next = start.clone();
-    let dest: Vec<usize> = keys()
-        .map(|b| {
-            next[b] += 1;
-            next[b] - 1
-        })
-        .collect();
+    let keys = || blocks.iter().flat_map(|b| b.key.iter().copied());
     let (geo, columns) = crate::par::join(
-        || scatter(&dest, blocks.iter().flat_map(|b| b.geo.iter().copied())),
+        || {
+            scatter(
+                &start,
+                keys(),
+                blocks.iter().flat_map(|b| b.geo.iter().copied()),
+            )
+        },
         || {
             columns
                 .iter()
-                .map(|c| scatter(&dest, c.iter().copied()))
+                .map(|c| scatter(&start, keys(), c.iter().copied()))
                 .collect()
         },
     );
@@ -222,20 +227,31 @@ fn sort_rows<M: FitModel>(
         geo,
         columns,
         #[cfg(test)]
-        order: scatter(&dest, 0..n),
+        order: scatter(&start, keys(), 0..n),
         bucket_start: start,
     }
 }
 
-/// The values of `src` (one per row) at their sorted places `dest`. A
-/// scatter: the reads are in order and the writes go to one run per bucket,
-/// each on its own cache line. (The gather through the inverse permutation
-/// read every value from another cache line: 11 ms for the Phong geometry
-/// of 1M rows.)
-fn scatter<T: Copy + Default>(dest: &[usize], src: impl Iterator<Item = T>) -> Vec<T> {
-    let mut out = vec![T::default(); dest.len()];
-    for (&d, v) in dest.iter().zip(src) {
-        out[d] = v;
+/// The values of `src` (one per row, with its key) at their sorted places,
+/// key `k`'s rows from `start[k]` on in their order. A scatter: the reads
+/// are in order and the writes go to one run per bucket, each on its own
+/// cache line. (The gather through the inverse permutation read every value
+/// from another cache line: 11 ms for the Phong geometry of 1M rows.)
+fn scatter<T: Copy + Default>(
+    start: &[usize],
+    keys: impl Iterator<Item = u16>,
+    src: impl Iterator<Item = T>,
+) -> Vec<T> {
+    // (the last entry is the number of rows)
+    let Some((&n, starts)) = start.split_last() else {
+        return Vec::new();
+    };
+    let mut next = starts.to_vec();
+    let mut out = vec![T::default(); n];
+    for (k, v) in keys.zip(src) {
+        let d = &mut next[usize::from(k)];
+        out[*d] = v;
+        *d += 1;
     }
     out
 }
