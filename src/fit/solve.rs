@@ -227,8 +227,9 @@ pub(crate) fn fit_steps<M: FitModel + Into<Material>>(
             .into_iter()
             .next()
             .ok_or_else(|| Error::Fit(format!("{} offers no option set to fit", M::NAME)))?;
-        let (report, prediction) = fit_options::<M>(samples, config, opts, start, Vec::new())?;
-        return Ok((with_albedo(report, samples, start), prediction));
+        let (report, prediction, spent) =
+            fit_options::<M>(samples, config, opts, start, Vec::new())?;
+        return Ok((with_albedo(report, samples, start, spent), prediction));
     }
     // Options the configuration leaves open (Phong's lobe): every
     // candidate is fitted and the best kept — a choice by a coarse scan
@@ -237,12 +238,12 @@ pub(crate) fn fit_steps<M: FitModel + Into<Material>>(
     // within CHOICE_MARGIN of the best there are fitted to the whole table.
     let (candidates, screened) = screen_candidates::<M>(samples, config, candidates)?;
     let mut fits = Vec::new();
+    let mut spent = Vec::new();
     for o in candidates {
         let text = M::options_text(&o);
-        fits.push((
-            text,
-            fit_options::<M>(samples, config, o, start, Vec::new())?,
-        ));
+        let (report, prediction, left) = fit_options::<M>(samples, config, o, start, Vec::new())?;
+        fits.push((text, (report, prediction)));
+        spent.push(left);
     }
     fits.sort_by(|a, b| {
         (a.1)
@@ -271,17 +272,34 @@ pub(crate) fn fit_steps<M: FitModel + Into<Material>>(
     );
     report.evaluations = evaluations;
     report.iterations = iterations;
-    Ok((with_albedo(report, samples, start), prediction))
+    Ok((with_albedo(report, samples, start, spent), prediction))
 }
 
+/// What a fit leaves to free: its objective, whose tables (the geometry,
+/// values and weights of every row, sorted, and its subsamples) are
+/// unmapped page by page — 2.4 ms for the 1M-row Phong table.
+type Spent<'a> = Box<dyn Send + 'a>;
+
 /// The report with the fitted material's directional albedo (computed once,
-/// for the chosen fit) and the fit's time up to now.
-fn with_albedo(mut report: FitReport, samples: &SampleSet, start: Instant) -> FitReport {
-    report.albedo = Some(crate::albedo::AlbedoTable::new(
-        &report.material,
-        samples.channels(),
-        &crate::albedo::REPORT_ANGLES_DEG,
-    ));
+/// for the chosen fit) and the fit's time up to now; `spent` is freed while
+/// the albedo is computed.
+fn with_albedo(
+    mut report: FitReport,
+    samples: &SampleSet,
+    start: Instant,
+    spent: impl Send,
+) -> FitReport {
+    let ((), albedo) = crate::par::join(
+        move || drop(spent),
+        || {
+            crate::albedo::AlbedoTable::new(
+                &report.material,
+                samples.channels(),
+                &crate::albedo::REPORT_ANGLES_DEG,
+            )
+        },
+    );
+    report.albedo = Some(albedo);
     report.seconds = start.elapsed().as_secs_f64();
     report
 }
@@ -320,7 +338,8 @@ fn screen_candidates<M: FitModel + Into<Material>>(
     let stride = samples.len().div_ceil(CHOICE_SUBSAMPLE_ROWS);
     let sub = samples.every(stride);
     // one task per candidate: the subsample's passes are one or two
-    // chunks, too few to keep both cores busy on one fit
+    // chunks, too few to keep both cores busy on one fit (each task frees
+    // its fit's tables)
     let fitted = crate::par::map_each(candidates.len(), |k| {
         fit_options::<M>(
             &sub,
@@ -329,11 +348,12 @@ fn screen_candidates<M: FitModel + Into<Material>>(
             Instant::now(),
             Vec::new(),
         )
+        .map(|(report, _, _)| report)
     });
     let mut scored = Vec::with_capacity(candidates.len());
     let mut screened = Screened::default();
     for (fit, o) in fitted.into_iter().zip(candidates) {
-        let (r, _) = fit?;
+        let r = fit?;
         screened.evaluations += r.evaluations;
         screened.iterations += r.iterations;
         scored.push((r.error.metric_rmse, o));
@@ -354,13 +374,13 @@ fn screen_candidates<M: FitModel + Into<Material>>(
 }
 
 /// One fit with the options fixed: set-up, search, polish, report.
-fn fit_options<M: FitModel + Into<Material>>(
-    samples: &SampleSet,
+fn fit_options<'a, M: FitModel + Into<Material>>(
+    samples: &'a SampleSet,
     config: &FitConfig,
     opts: M::Options,
     start: Instant,
     mut notes: Vec<String>,
-) -> Result<(FitReport, Vec<Vec<f64>>)> {
+) -> Result<(FitReport, Vec<Vec<f64>>, Spent<'a>)> {
     let problem = Problem::<M>::new(samples, config.metric, opts, config.lobes);
     let space = shape_space::<M>(config, problem.lobes)?;
     let obj = objective(problem, &space, config)?;
@@ -529,7 +549,7 @@ fn fit_options<M: FitModel + Into<Material>>(
         samples: samples.len(),
         material,
     };
-    Ok((report, prediction))
+    Ok((report, prediction, Box::new(obj)))
 }
 
 /// The best of `starts` polished on the whole table, when it beats
