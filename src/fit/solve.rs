@@ -238,12 +238,16 @@ pub(crate) fn fit_steps<M: FitModel + Into<Material>>(
     // within CHOICE_MARGIN of the best there are fitted to the whole table.
     let (candidates, screened) = screen_candidates::<M>(samples, config, candidates)?;
     let mut fits = Vec::new();
-    let mut spent = Vec::new();
+    // only the last fit's tables are left to free during the albedo: an
+    // earlier candidate's are freed before the next is built, so that no
+    // two tables are held at once
+    let mut spent = None;
     for o in candidates {
+        drop(spent.take());
         let text = M::options_text(&o);
         let (report, prediction, left) = fit_options::<M>(samples, config, o, start, Vec::new())?;
         fits.push((text, (report, prediction)));
-        spent.push(left);
+        spent = Some(left);
     }
     fits.sort_by(|a, b| {
         (a.1)
