@@ -8,6 +8,15 @@ use std::process::ExitCode;
 
 mod cli;
 
+/// The binary's allocator (feature `mimalloc`, on with `cli`): one arena on
+/// transparent huge pages, reused after a free, where the system allocator
+/// gives large blocks back to the kernel and faults in fresh 4 KiB pages.
+/// The 1M-row Phong fit in a fresh process: 0.0748 → 0.0607 s (median of 15
+/// alternated runs, README "Speed").
+#[cfg(feature = "mimalloc")]
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 /// On SIGINT or SIGTERM: remove the temporary files and directories in
 /// progress ([`brdfkit::io::remove_temporaries`]), then exit with 128 + the
 /// signal number, so an interrupted run leaves no partial output behind.
