@@ -587,6 +587,20 @@ mod polish_sums {
     use crate::models::phong::PhongOptions;
     use crate::models::{Lobe, Material, Norm, Phong};
 
+    /// The polish's stage holds `MAX_SHAPES` shape coordinates per lobe:
+    /// no model's table may have more shape parameters.
+    #[test]
+    fn every_model_has_at_most_max_shapes() {
+        for kind in crate::models::ModelKind::ALL {
+            let n = crate::bases::shape_specs(kind.params()).len();
+            assert!(
+                n <= crate::fit::problem::MAX_SHAPES,
+                "{}: {n} shape parameters",
+                kind.name()
+            );
+        }
+    }
+
     /// Mirror Phong with the energy normalisation.
     fn mirror_phong() -> PhongOptions {
         PhongOptions {

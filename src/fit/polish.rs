@@ -19,7 +19,7 @@
 
 use super::metric::Metric;
 use super::objective::ShapeSpace;
-use super::problem::{Largest, Problem, Solution, MAX_LOBES};
+use super::problem::{Largest, Problem, Solution, MAX_LOBES, MAX_SHAPES};
 use crate::bases::FitModel;
 use nalgebra::{DMatrix, DVector};
 use std::cell::{Cell, RefCell};
@@ -310,8 +310,8 @@ impl Group {
 struct Stage {
     a: [[f64; STAGE]; MAX_LOBES],
     b: [[f64; STAGE]; MAX_LOBES],
-    da: [[[f64; STAGE]; 3]; MAX_LOBES],
-    db: [[[f64; STAGE]; 3]; MAX_LOBES],
+    da: [[[f64; STAGE]; MAX_SHAPES]; MAX_LOBES],
+    db: [[[f64; STAGE]; MAX_SHAPES]; MAX_LOBES],
 }
 
 impl Stage {
@@ -319,8 +319,8 @@ impl Stage {
         Stage {
             a: [[0.0; STAGE]; MAX_LOBES],
             b: [[0.0; STAGE]; MAX_LOBES],
-            da: [[[0.0; STAGE]; 3]; MAX_LOBES],
-            db: [[[0.0; STAGE]; 3]; MAX_LOBES],
+            da: [[[0.0; STAGE]; MAX_SHAPES]; MAX_LOBES],
+            db: [[[0.0; STAGE]; MAX_SHAPES]; MAX_LOBES],
         }
     }
 
@@ -330,25 +330,37 @@ impl Stage {
     /// group of lanes.
     #[inline(always)]
     fn fill<M: FitModel>(&mut self, pr: &Problem<'_, M>, x: &Solution, s: usize, len: usize) {
+        let geo = &pr.geo[s..s + len];
+        let end = len.next_multiple_of(LANES);
+        // The options and the shape are copied into locals, and every
+        // output is cut to the stage's length, so that the row loop
+        // vectorises. Read through `pr` and `x`, the compiler reloaded them
+        // on every row (it cannot tell that the stage's stores leave them
+        // be) and ran the model's set-up from them per row, in scalar code:
+        // the 1M-row Phong fit's probe pass took 282.5M instructions with
+        // its covariance pass (callgrind), now 207.2M.
+        let opts = pr.opts.clone();
         for l in 0..pr.lobes {
-            let shape = &x.shape[l];
-            for i in 0..len {
-                let mut g = [[0.0f64; 2]; 3];
-                let [a, b] = M::lobe_grad(&pr.opts, &pr.geo[s + i], shape, &mut g);
-                self.a[l][i] = a;
-                self.b[l][i] = b;
-                for j in 0..3 {
-                    self.da[l][j][i] = g[j][0];
-                    self.db[l][j][i] = g[j][1];
-                }
+            // (at most MAX_SHAPES coordinates: see that constant's test)
+            let n = x.shape[l].len();
+            let mut held = [0.0; MAX_SHAPES];
+            held[..n].copy_from_slice(&x.shape[l]);
+            let shape = &held[..n];
+            let (a, b) = (&mut self.a[l][..end], &mut self.b[l][..end]);
+            let [da0, da1, da2] = &mut self.da[l];
+            let [db0, db1, db2] = &mut self.db[l];
+            let (da0, da1, da2) = (&mut da0[..end], &mut da1[..end], &mut da2[..end]);
+            let (db0, db1, db2) = (&mut db0[..end], &mut db1[..end], &mut db2[..end]);
+            for (i, g) in geo.iter().enumerate().take(end) {
+                let mut d = [[0.0f64; 2]; 3];
+                [a[i], b[i]] = M::lobe_grad(&opts, g, shape, &mut d);
+                (da0[i], da1[i], da2[i]) = (d[0][0], d[1][0], d[2][0]);
+                (db0[i], db1[i], db2[i]) = (d[0][1], d[1][1], d[2][1]);
             }
-            for i in len..len.next_multiple_of(LANES) {
-                self.a[l][i] = 0.0;
-                self.b[l][i] = 0.0;
-                for j in 0..3 {
-                    self.da[l][j][i] = 0.0;
-                    self.db[l][j][i] = 0.0;
-                }
+            for i in len..end {
+                (a[i], b[i]) = (0.0, 0.0);
+                (da0[i], da1[i], da2[i]) = (0.0, 0.0, 0.0);
+                (db0[i], db1[i], db2[i]) = (0.0, 0.0, 0.0);
             }
         }
     }

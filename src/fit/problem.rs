@@ -27,6 +27,9 @@ const CHUNK: usize = 16 * 1024;
 pub(crate) const MAX_RAW: usize = 5;
 /// At most this many lobes.
 pub const MAX_LOBES: usize = 2;
+/// At most this many shape parameters per lobe (a model's table holds no
+/// more: `every_model_has_at_most_max_shapes`).
+pub(crate) const MAX_SHAPES: usize = 3;
 
 /// Per-channel Gram accumulations of the raw bases.
 pub(crate) type Grams = Vec<Gram<MAX_RAW>>;
