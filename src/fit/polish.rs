@@ -241,9 +241,7 @@ fn accumulate_lanes<M: FitModel, const QN: usize, const COV: bool>(
         let len = STAGE.min(split - s);
         stage.fill(pr, x, s, len);
         for (l, top) in tops.iter_mut().enumerate() {
-            for (a, w) in stage.a[l][..len].iter().zip(&pr.wt[s..s + len]) {
-                top.add(a.abs(), *w > 0.0);
-            }
+            top.add_all(&stage.a[l][..len], &pr.wt[s..s + len]);
         }
         for (c, sum) in sums.iter_mut().enumerate() {
             for i0 in (0..len).step_by(LANES) {

@@ -860,9 +860,7 @@ impl<'a, M: FitModel> Problem<'a, M> {
             (0..self.lobes)
                 .map(|l| {
                     let mut top = Largest::default();
-                    for (a, k) in parts[2 * l].iter().zip(range.clone()) {
-                        top.add(a.abs(), self.wt[k] > 0.0);
-                    }
+                    top.add_all(&parts[2 * l], &self.wt[range.clone()]);
                     top
                 })
                 .collect()
@@ -932,16 +930,46 @@ pub(crate) struct Largest {
 }
 
 impl Largest {
-    /// Takes in the value `a`, at a sample of weight > 0 if `weighted`.
+    /// Takes in the value `a` (≥ 0; NaN is never kept), at a sample of
+    /// weight > 0 if `weighted`.
     pub(crate) fn add(&mut self, a: f64, weighted: bool) {
         self.peak = self.peak.max(a);
-        if !weighted || a.is_nan() {
-            return;
+        if weighted && a > self.threshold() {
+            self.insert(a);
         }
-        if self.top.len() == SUPPORT_CAP {
-            if self.top[SUPPORT_CAP - 1] >= a {
-                return;
+    }
+
+    /// Takes in the values |a[i]|, at samples of weights `w[i]`: the same as
+    /// [`Largest::add`] on each in turn, with the peak taken first over all
+    /// of them (a reduction that vectorises) and a row's branch taken only
+    /// for a value above the least one kept.
+    pub(crate) fn add_all(&mut self, a: &[f64], w: &[f64]) {
+        self.peak = a.iter().fold(self.peak, |m, v| m.max(v.abs()));
+        let mut bar = self.threshold();
+        for (v, w) in a.iter().zip(w) {
+            let v = v.abs();
+            // (false for NaN, as `add` leaves NaN out)
+            if v > bar && *w > 0.0 {
+                self.insert(v);
+                bar = self.threshold();
             }
+        }
+    }
+
+    /// The value a new one must exceed to be kept: the least kept once
+    /// [`SUPPORT_CAP`] are, −∞ before.
+    fn threshold(&self) -> f64 {
+        if self.top.len() == SUPPORT_CAP {
+            self.top[SUPPORT_CAP - 1]
+        } else {
+            f64::NEG_INFINITY
+        }
+    }
+
+    /// Keeps `a` (not NaN, above [`Largest::threshold`]) in order, dropping
+    /// the least when [`SUPPORT_CAP`] are kept.
+    fn insert(&mut self, a: f64) {
+        if self.top.len() == SUPPORT_CAP {
             self.top.pop();
         }
         let at = self.top.partition_point(|&t| t >= a);
