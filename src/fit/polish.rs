@@ -128,19 +128,27 @@ fn accumulate<M: FitModel>(
     // (compiled with the wider vector instructions where the CPU has them)
     macro_rules! run {
         ($qn:expr) => {
+            run!($qn, false)
+        };
+        ($qn:expr, $one:expr) => {
             crate::simd::wide(
                 #[inline(always)]
                 move || {
                     if cov {
-                        accumulate_lanes::<M, $qn, true>(pr, metric, x, free, range)
+                        accumulate_lanes::<M, $qn, true, $one>(pr, metric, x, free, range)
                     } else {
-                        accumulate_lanes::<M, $qn, false>(pr, metric, x, free, range)
+                        accumulate_lanes::<M, $qn, false, $one>(pr, metric, x, free, range)
                     }
                 },
             )
         };
     }
+    // one lobe with one shape axis and no mix (Phong's f, Blinn–Phong's;
+    // not Schlick's Cook–Torrance, whose F0 is a mix): the Jacobian row's
+    // places are constants
+    let one = pr.lobes == 1 && free.space.axes.len() == 1 && !pr.mix;
     match 1 + pr.lobes + free.space.axes.len() + usize::from(pr.mix) {
+        3 if one => run!(3, true),
         q if q <= 3 => run!(3),
         4 => run!(4),
         5 => run!(5),
@@ -214,7 +222,7 @@ const LANES: usize = 4;
 /// lanes, with selects instead of branches). Rows of weight 0 contribute
 /// nothing.
 #[inline(always)]
-fn accumulate_lanes<M: FitModel, const QN: usize, const COV: bool>(
+fn accumulate_lanes<M: FitModel, const QN: usize, const COV: bool, const ONE: bool>(
     pr: &Problem<'_, M>,
     metric: Metric,
     x: &Solution,
@@ -246,7 +254,7 @@ fn accumulate_lanes<M: FitModel, const QN: usize, const COV: bool>(
         for (c, sum) in sums.iter_mut().enumerate() {
             for i0 in (0..len).step_by(LANES) {
                 let g = Group::of(pr, c, s + i0..s + (i0 + LANES).min(len));
-                let (r, jv) = group_rows::<QN>(&lay, free, x, c, &stage, i0, &g.b0);
+                let (r, jv) = group_rows::<QN, ONE>(&lay, free, x, c, &stage, i0, &g.b0);
                 let (res, dres) = residuals(metric, &r, &g.y, &g.ci, pr.floor);
                 if COV {
                     moments.add_errors(&g.w, &r, &g.y);
@@ -368,7 +376,7 @@ impl Stage {
 /// derivative) of channel `c` at the group of lanes from stage row `i0`:
 /// entries ρd, each lobe's ρs, the shape axes, the mix.
 #[inline(always)]
-fn group_rows<const QN: usize>(
+fn group_rows<const QN: usize, const ONE: bool>(
     lay: &Layout,
     free: &Free,
     x: &Solution,
@@ -377,6 +385,9 @@ fn group_rows<const QN: usize>(
     i0: usize,
     b0: &[f64; LANES],
 ) -> ([f64; LANES], [[f64; LANES]; QN]) {
+    if ONE {
+        return one_lobe_rows::<QN>(free, x, c, st, i0, b0);
+    }
     let (t, rs) = (x.mix[c], &x.rho_s);
     let mut jv = [[0.0f64; LANES]; QN];
     let mut r = [0.0f64; LANES];
@@ -404,6 +415,33 @@ fn group_rows<const QN: usize>(
     }
     if lay.mix {
         jv[lay.block() - 1] = dmix;
+    }
+    (r, jv)
+}
+
+/// [`group_rows`] for one lobe with one shape axis and no mix: the same
+/// arithmetic, with the Jacobian row's places (ρd, ρs, the axis) constants,
+/// so that the row stays in registers.
+#[inline(always)]
+fn one_lobe_rows<const QN: usize>(
+    free: &Free,
+    x: &Solution,
+    c: usize,
+    st: &Stage,
+    i0: usize,
+    b0: &[f64; LANES],
+) -> ([f64; LANES], [[f64; LANES]; QN]) {
+    let (t, rs, j) = (x.mix[c], x.rho_s[0][c], free.space.axes[0].j);
+    let (a, b) = (&st.a[0][i0..i0 + LANES], &st.b[0][i0..i0 + LANES]);
+    let (da, db) = (&st.da[0][j][i0..i0 + LANES], &st.db[0][j][i0..i0 + LANES]);
+    let mut jv = [[0.0f64; LANES]; QN];
+    let mut r = [0.0f64; LANES];
+    for lane in 0..LANES {
+        let v = a[lane] + t * b[lane];
+        r[lane] = x.rho_d[c] * b0[lane] + rs * v;
+        jv[0][lane] = b0[lane];
+        jv[1][lane] = v;
+        jv[2][lane] = rs * (da[lane] + t * db[lane]);
     }
     (r, jv)
 }
