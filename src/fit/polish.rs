@@ -385,9 +385,15 @@ fn group_rows<const QN: usize, const ONE: bool>(
     i0: usize,
     b0: &[f64; LANES],
 ) -> ([f64; LANES], [[f64; LANES]; QN]) {
-    if ONE {
-        return one_lobe_rows::<QN>(free, x, c, st, i0, b0);
-    }
+    // with `ONE` (one lobe, one shape axis, no mix) the loops' bounds and
+    // the Jacobian row's places are constants, so the row stays in
+    // registers
+    let lobes = if ONE { 1 } else { lay.lobes };
+    let axes = if ONE {
+        &free.space.axes[..1]
+    } else {
+        &free.space.axes[..]
+    };
     let (t, rs) = (x.mix[c], &x.rho_s);
     let mut jv = [[0.0f64; LANES]; QN];
     let mut r = [0.0f64; LANES];
@@ -396,7 +402,7 @@ fn group_rows<const QN: usize, const ONE: bool>(
         jv[0][lane] = b0[lane];
     }
     let mut dmix = [0.0f64; LANES];
-    for l in 0..lay.lobes {
+    for l in 0..lobes {
         for lane in 0..LANES {
             let i = i0 + lane;
             let v = st.a[l][i] + t * st.b[l][i];
@@ -405,43 +411,16 @@ fn group_rows<const QN: usize, const ONE: bool>(
             dmix[lane] += rs[l][c] * st.b[l][i];
         }
     }
-    for (ai, ax) in free.space.axes.iter().enumerate() {
-        let sc = rs[ax.lobe][c];
+    for (ai, ax) in axes.iter().enumerate() {
+        let lobe = if ONE { 0 } else { ax.lobe };
+        let sc = rs[lobe][c];
         for lane in 0..LANES {
             let i = i0 + lane;
-            jv[1 + lay.lobes + ai][lane] =
-                sc * (st.da[ax.lobe][ax.j][i] + t * st.db[ax.lobe][ax.j][i]);
+            jv[1 + lobes + ai][lane] = sc * (st.da[lobe][ax.j][i] + t * st.db[lobe][ax.j][i]);
         }
     }
-    if lay.mix {
+    if !ONE && lay.mix {
         jv[lay.block() - 1] = dmix;
-    }
-    (r, jv)
-}
-
-/// [`group_rows`] for one lobe with one shape axis and no mix: the same
-/// arithmetic, with the Jacobian row's places (ρd, ρs, the axis) constants,
-/// so that the row stays in registers.
-#[inline(always)]
-fn one_lobe_rows<const QN: usize>(
-    free: &Free,
-    x: &Solution,
-    c: usize,
-    st: &Stage,
-    i0: usize,
-    b0: &[f64; LANES],
-) -> ([f64; LANES], [[f64; LANES]; QN]) {
-    let (t, rs, j) = (x.mix[c], x.rho_s[0][c], free.space.axes[0].j);
-    let (a, b) = (&st.a[0][i0..i0 + LANES], &st.b[0][i0..i0 + LANES]);
-    let (da, db) = (&st.da[0][j][i0..i0 + LANES], &st.db[0][j][i0..i0 + LANES]);
-    let mut jv = [[0.0f64; LANES]; QN];
-    let mut r = [0.0f64; LANES];
-    for lane in 0..LANES {
-        let v = a[lane] + t * b[lane];
-        r[lane] = x.rho_d[c] * b0[lane] + rs * v;
-        jv[0][lane] = b0[lane];
-        jv[1][lane] = v;
-        jv[2][lane] = rs * (da[lane] + t * db[lane]);
     }
     (r, jv)
 }
