@@ -210,19 +210,15 @@ fn sort_rows<M: FitModel>(
     for i in 1..start.len() {
         start[i] += start[i - 1];
     }
-    let keys = || blocks.iter().flat_map(|b| b.key.iter().copied());
     let (geo, columns) = crate::par::join(
         || {
-            scatter(
-                &start,
-                keys(),
-                blocks.iter().flat_map(|b| b.geo.iter().copied()),
-            )
+            let runs = blocks.iter().map(|b| (&b.key[..], &b.geo[..]));
+            scatter(&start, runs)
         },
         || {
             columns
                 .iter()
-                .map(|c| scatter(&start, keys(), c.iter().copied()))
+                .map(|c| scatter(&start, column_runs(&blocks, c)))
                 .collect()
         },
     );
@@ -230,20 +226,102 @@ fn sort_rows<M: FitModel>(
         geo,
         columns,
         #[cfg(test)]
-        order: scatter(&start, keys(), 0..n),
+        order: {
+            let rows: Vec<usize> = (0..n).collect();
+            scatter(&start, column_runs(&blocks, &rows))
+        },
         bucket_start: start,
     }
 }
 
-/// The values of `src` (one per row, with its key) at their sorted places,
-/// key `k`'s rows from `start[k]` on in their order. A scatter: the reads
-/// are in order and the writes go to one run per bucket, each on its own
-/// cache line. (The gather through the inverse permutation read every value
+/// The lobe parts of a range of rows ([`Problem::lobe_parts`]), in buffers
+/// lent by the thread's pool and given back when dropped. The search asks
+/// for them once per chunk of rows and evaluation; fresh ones cost a zero
+/// fill (2 × 128 KiB a chunk for one lobe) and a copy of it (`vec![v; n]`
+/// clones `v`): 53 MB of memory written per 1M-row Phong fit.
+struct LobeParts {
+    /// The buffers, each at least `len` long (a pooled buffer keeps the
+    /// longest length it was given: no fill when it is lent again).
+    bufs: Vec<Vec<f64>>,
+    len: usize,
+}
+
+thread_local! {
+    static PARTS_POOL: std::cell::RefCell<Vec<Vec<f64>>> =
+        const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// Buffers longer than this are not kept in the pool (a call over a
+/// whole small table is one range; a pool keeps every buffer it gets).
+const POOLED_MAX: usize = 4 * CHUNK;
+
+impl LobeParts {
+    /// `count` buffers of `len` values each; their values are not reset,
+    /// every caller writes all of them.
+    fn new(count: usize, len: usize) -> Self {
+        let mut bufs = PARTS_POOL
+            .try_with(|pool| {
+                let mut pool = pool.borrow_mut();
+                let keep = pool.len().saturating_sub(count);
+                pool.split_off(keep)
+            })
+            .unwrap_or_default();
+        bufs.resize_with(count, Vec::new);
+        for v in &mut bufs {
+            if v.len() < len {
+                v.resize(len, 0.0);
+            }
+        }
+        LobeParts { bufs, len }
+    }
+
+    /// Parts `j` and `j + 1`, to be written.
+    fn pair_mut(&mut self, j: usize) -> (&mut [f64], &mut [f64]) {
+        let (a, b) = self.bufs.split_at_mut(j + 1);
+        (&mut a[j][..self.len], &mut b[0][..self.len])
+    }
+}
+
+impl std::ops::Index<usize> for LobeParts {
+    type Output = [f64];
+    fn index(&self, j: usize) -> &[f64] {
+        &self.bufs[j][..self.len]
+    }
+}
+
+impl Drop for LobeParts {
+    fn drop(&mut self) {
+        let bufs = std::mem::take(&mut self.bufs);
+        // (a thread being torn down has no pool left: the buffers are freed)
+        let _ = PARTS_POOL.try_with(|pool| {
+            pool.borrow_mut()
+                .extend(bufs.into_iter().filter(|v| v.len() <= POOLED_MAX));
+        });
+    }
+}
+
+/// Each block's keys with its rows of `column` (one value per row of the
+/// table).
+fn column_runs<'v, G, T>(
+    blocks: &'v [Block<G>],
+    column: &'v [T],
+) -> impl Iterator<Item = (&'v [u16], &'v [T])> {
+    let size = 1usize << BLOCK_BITS;
+    blocks
+        .iter()
+        .zip(column.chunks(size))
+        .map(|(b, c)| (&b.key[..], c))
+}
+
+/// The values of `runs` (each block's keys with its values) at their sorted
+/// places, key `k`'s rows from `start[k]` on in their order. A scatter: the
+/// reads are in order and the writes go to one run per bucket, each on its
+/// own cache line; a loop per block, not a flattened iterator over all of
+/// them (which cost a branch per row). (The gather through the inverse permutation read every value
 /// from another cache line: 11 ms for the Phong geometry of 1M rows.)
-fn scatter<T: Copy + Default>(
+fn scatter<'v, T: Copy + Default + 'v>(
     start: &[usize],
-    keys: impl Iterator<Item = u16>,
-    src: impl Iterator<Item = T>,
+    runs: impl Iterator<Item = (&'v [u16], &'v [T])>,
 ) -> Vec<T> {
     // (the last entry is the number of rows)
     let Some((&n, starts)) = start.split_last() else {
@@ -251,10 +329,12 @@ fn scatter<T: Copy + Default>(
     };
     let mut next = starts.to_vec();
     let mut out = vec![T::default(); n];
-    for (k, v) in keys.zip(src) {
-        let d = &mut next[usize::from(k)];
-        out[*d] = v;
-        *d += 1;
+    for (keys, values) in runs {
+        for (&k, &v) in keys.iter().zip(values) {
+            let d = &mut next[usize::from(k)];
+            out[*d] = v;
+            *d += 1;
+        }
     }
     out
 }
@@ -679,23 +759,25 @@ impl<'a, M: FitModel> Problem<'a, M> {
         a: &mut [f64],
         b: &mut [f64],
     ) {
+        // the options and the shape's constants copied into locals, and the
+        // outputs cut to the range, so that the loop vectorises (read
+        // through `self` and `prepared` they may be reloaded on every row)
+        let (opts, prepared) = (self.opts.clone(), *prepared);
         let geo = &self.geo[range];
-        for i in 0..a.len() {
-            let [x, y] = M::lobe(&self.opts, &geo[i], prepared);
-            a[i] = x;
-            b[i] = y;
+        let (a, b) = (&mut a[..geo.len()], &mut b[..geo.len()]);
+        for (i, g) in geo.iter().enumerate() {
+            [a[i], b[i]] = M::lobe(&opts, g, &prepared);
         }
     }
 
     /// The lobe parts of every lobe over `range`: `parts[2l]` = Aₗ,
     /// `parts[2l + 1]` = Bₗ.
     #[inline(always)]
-    fn lobe_parts(&self, prepared: &[M::Prepared], range: std::ops::Range<usize>) -> Vec<Vec<f64>> {
-        let len = range.len();
-        let mut parts = vec![vec![0.0; len]; 2 * self.lobes];
+    fn lobe_parts(&self, prepared: &[M::Prepared], range: std::ops::Range<usize>) -> LobeParts {
+        let mut parts = LobeParts::new(2 * self.lobes, range.len());
         for (l, p) in prepared.iter().enumerate().take(self.lobes) {
-            let (a, b) = parts.split_at_mut(2 * l + 1);
-            self.fill_lobe(p, range.clone(), &mut a[2 * l], &mut b[0]);
+            let (a, b) = parts.pair_mut(2 * l);
+            self.fill_lobe(p, range.clone(), a, b);
         }
         parts
     }
