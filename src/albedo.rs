@@ -103,15 +103,13 @@ pub fn directional_albedos(brdf: &dyn Brdf, lambdas: &[f64], theta_i: f64) -> Ve
     };
     let c = find_peak(&g, wi);
     let sigma = lobe_scale(&g, c);
-    let coarse = nodes(c, sigma, COARSE);
-    let fine = nodes(c, sigma, FINE);
-    let integrate = |n: &Nodes, l: f64| -> f64 {
-        let mut pairs = DirectionPairs::with_capacity(n.dirs.len());
-        for &d in &n.dirs {
-            pairs.push(wi, d);
-        }
-        let mut r = vec![0.0; n.dirs.len()];
-        brdf.eval_batch(l, pairs.as_ref(), &mut r);
+    let coarse = nodes(wi, c, sigma, COARSE);
+    let fine = nodes(wi, c, sigma, FINE);
+    let mut r = Vec::new();
+    let mut integrate = |n: &Nodes, l: f64| -> f64 {
+        r.clear();
+        r.resize(n.weights.len(), 0.0);
+        brdf.eval_batch(l, n.pairs.as_ref(), &mut r);
         r.iter().zip(&n.weights).map(|(r, w)| r * w).sum()
     };
     lambdas
@@ -151,10 +149,11 @@ const FINE: Resolution = Resolution {
     arc_panels: 6,
 };
 
-/// Quadrature nodes over the upper hemisphere: directions and weights (the
-/// weights include the measure and cos θv).
+/// Quadrature nodes over the upper hemisphere: the pairs (ωi, ωv) of the
+/// directions with the incident one, ready for [`Brdf::eval_batch`], and
+/// the weights (which include the measure and cos θv).
 struct Nodes {
-    dirs: Vec<DVec3>,
+    pairs: DirectionPairs,
     weights: Vec<f64>,
 }
 
@@ -241,8 +240,9 @@ fn at_sin_cos(c: DVec3, t1: DVec3, t2: DVec3, (sa, ca): (f64, f64), (sb, cb): (f
     ca * c + sa * (cb * t1 + sb * t2)
 }
 
-/// The rule of the module docs around the peak `c` with scale `sigma`.
-fn nodes(c: DVec3, sigma: f64, res: Resolution) -> Nodes {
+/// The rule of the module docs around the peak `c` with scale `sigma`, its
+/// directions paired with the incident direction `wi`.
+fn nodes(wi: DVec3, c: DVec3, sigma: f64, res: Resolution) -> Nodes {
     let rule = gauss16();
     let (t1, t2) = frame(c);
     let theta_c = (c.x * c.x + c.y * c.y).sqrt().atan2(c.z);
@@ -261,9 +261,12 @@ fn nodes(c: DVec3, sigma: f64, res: Resolution) -> Nodes {
             radial.push((sigma * u.sinh(), wu * sigma * u.cosh()));
         }
     }
+    // (an arc has fewer nodes than a full ring: 16 per panel against
+    // `ring`, see COARSE and FINE)
+    let most = radial.len() * res.ring.max(16 * res.arc_panels);
     let mut out = Nodes {
-        dirs: Vec::new(),
-        weights: Vec::new(),
+        pairs: DirectionPairs::with_capacity(most),
+        weights: Vec::with_capacity(most),
     };
     let mut arc = Vec::new();
     // the full rings' angles β, the same on every ring
@@ -276,7 +279,10 @@ fn nodes(c: DVec3, sigma: f64, res: Resolution) -> Nodes {
         let mut push = |beta: (f64, f64), wb: f64| {
             let d = at_sin_cos(c, t1, t2, (sa, ca), beta);
             if d.z > 0.0 {
-                out.dirs.push(d);
+                let p = &mut out.pairs;
+                p.wv_x.push(d.x);
+                p.wv_y.push(d.y);
+                p.wv_z.push(d.z);
                 out.weights.push(wa * wb * sa * d.z);
             }
         };
@@ -301,6 +307,11 @@ fn nodes(c: DVec3, sigma: f64, res: Resolution) -> Nodes {
             }
         }
     }
+    // ωi is the same in every pair: its columns are filled at the end
+    let (n, p) = (out.weights.len(), &mut out.pairs);
+    p.wi_x.resize(n, wi.x);
+    p.wi_y.resize(n, wi.y);
+    p.wi_z.resize(n, wi.z);
     out
 }
 
@@ -518,7 +529,7 @@ mod tests {
             crate::geometry::spherical_to_dir(1.5, 3.0),
         ] {
             for sigma in [1e-6, 1e-3, 0.05] {
-                let n = nodes(c, sigma, FINE);
+                let n = nodes(DVec3::Z, c, sigma, FINE);
                 let s: f64 = n.weights.iter().sum();
                 assert!((s - PI).abs() < 1e-9, "{c} {sigma}: {s}");
             }
