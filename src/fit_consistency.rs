@@ -372,6 +372,29 @@ mod problem_sums {
         }
     }
 
+    /// The lobe parts come from buffers a thread's pool lends again with
+    /// what the last user wrote: a Gram sum must not depend on what was
+    /// evaluated before it, over longer or shorter ranges of rows (the
+    /// active rows of a broad and of a sharp lobe), nor on a table too
+    /// small for chunks (one range) or large enough for them.
+    #[test]
+    fn gram_sums_do_not_depend_on_earlier_evaluations() {
+        for n in [5_000, 80_000] {
+            let s = table("phong", "rho_d=0.2,rho_s=0.6,f=300", n);
+            let pr = mirror_phong_problem(&s);
+            let at = |f: f64| {
+                let g = pr.grams(&[Phong::prepare(&pr.opts, &[f])], &[&[f]]);
+                g.iter().map(|g| (g.g, g.r)).collect::<Vec<_>>()
+            };
+            let first = at(30.0);
+            for f in [1e6, 1.0, 3e3] {
+                assert_ne!(pr.active_end(&[&[f]]), pr.active_end(&[&[30.0]]));
+                at(f);
+                assert_eq!(at(30.0), first, "{n} rows, after f = {f}");
+            }
+        }
+    }
+
     #[test]
     fn tail_sums_give_diffuse_residuals_without_cancellation() {
         // Noiseless Lambert: at the true ρd every tail residual is rounding
