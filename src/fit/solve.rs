@@ -861,6 +861,12 @@ fn check_fittable(samples: &SampleSet) -> Result<()> {
         ));
     }
     for (c, col) in samples.all_values().iter().enumerate() {
+        // a test without a branch per value (it vectorises), then the
+        // first offending value's place only where there is one
+        let beyond = |vs: &[f64]| vs.iter().fold(false, |a, &v| a | (v > MAX_VALUE));
+        if !col.chunks(4096).any(beyond) {
+            continue;
+        }
         if let Some(k) = col.iter().position(|&v| v > MAX_VALUE) {
             return Err(Error::Data(format!(
                 "sample {k}, channel {}: value {:e} is beyond what a reflection model reaches (the fitter takes values ≤ {MAX_VALUE:e} 1/sr)",
