@@ -238,7 +238,7 @@ fn sort_rows<M: FitModel>(
 /// lent by the thread's pool and given back when dropped. The search asks
 /// for them once per chunk of rows and evaluation; fresh ones cost a zero
 /// fill (2 × 128 KiB a chunk for one lobe) and a copy of it (`vec![v; n]`
-/// clones `v`): 53 MB of memory written per 1M-row Phong fit.
+/// clones `v`): about 45 MB written per 1M-row Phong fit (callgrind).
 struct LobeParts {
     /// The buffers, each at least `len` long (a pooled buffer keeps the
     /// longest length it was given: no fill when it is lent again).
@@ -317,8 +317,9 @@ fn column_runs<'v, G, T>(
 /// places, key `k`'s rows from `start[k]` on in their order. A scatter: the
 /// reads are in order and the writes go to one run per bucket, each on its
 /// own cache line; a loop per block, not a flattened iterator over all of
-/// them (which cost a branch per row). (The gather through the inverse permutation read every value
-/// from another cache line: 11 ms for the Phong geometry of 1M rows.)
+/// them (which cost a branch per row). (The gather through the inverse
+/// permutation read every value from another cache line: 11 ms for the
+/// Phong geometry of 1M rows.)
 fn scatter<'v, T: Copy + Default + 'v>(
     start: &[usize],
     runs: impl Iterator<Item = (&'v [u16], &'v [T])>,
@@ -759,9 +760,9 @@ impl<'a, M: FitModel> Problem<'a, M> {
         a: &mut [f64],
         b: &mut [f64],
     ) {
-        // the options and the shape's constants copied into locals, and the
-        // outputs cut to the range, so that the loop vectorises (read
-        // through `self` and `prepared` they may be reloaded on every row)
+        // the options and the shape's constants copied into locals and the
+        // outputs cut to the range, as in the polish's `Stage::fill`, where
+        // read through the problem they were reloaded on every row
         let (opts, prepared) = (self.opts.clone(), *prepared);
         let geo = &self.geo[range];
         let (a, b) = (&mut a[..geo.len()], &mut b[..geo.len()]);
