@@ -173,6 +173,42 @@ fn iteration_limits_are_not_converged_and_the_trace_ends_at_the_error() {
     assert_eq!(r.trace.last().unwrap()[1], r.error.metric_rmse);
 }
 
+/// Nelder–Mead stops on the spread of its simplex's errors as a share of
+/// its start's error, so a large table converges: on the 1M-row RGB
+/// Cook–Torrance table of `error_vs_time` (SSE ≈ 8 × 10³) an absolute spread
+/// of 10⁻¹² is below the rounding of the error, and the search ran to its
+/// iteration limit (225 iterations, not converged). It must converge, to
+/// the minimum that the default search (Brent) finds.
+#[test]
+fn nelder_mead_converges_on_a_table_of_a_million_rows() {
+    let truth = Material::from_args(
+        "cook-torrance",
+        "rho_d=0.1:0.2:0.35,rho_s=0.5,m=0.15,f0=0.05",
+    )
+    .unwrap();
+    let s = synthesize(
+        &truth,
+        &SynthConfig {
+            samples: 1_000_000,
+            noise: crate::fit::synth::Noise {
+                multiplicative: 0.01,
+                ..Default::default()
+            },
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let simplex = FitConfig {
+        solver: crate::fit::SolverKind::NelderMead,
+        ..FitConfig::default()
+    };
+    let nm = crate::fit::fit(&s, ModelKind::CookTorrance, &simplex).unwrap();
+    let brent = crate::fit::fit(&s, ModelKind::CookTorrance, &FitConfig::default()).unwrap();
+    assert!(nm.converged, "{} iterations", nm.iterations);
+    let (a, b) = (nm.error.metric_rmse, brent.error.metric_rmse);
+    assert!((a - b).abs() <= 1e-9 * b, "Nelder–Mead {a}, Brent {b}");
+}
+
 /// A two-coordinate shape (glTF's roughness and metallic, the base colour
 /// fixed) whose minimum lies on a bound or just inside one is located
 /// there: by the search alone (no polish; a bound's end is settled by one

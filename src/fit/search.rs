@@ -202,7 +202,9 @@ pub(crate) fn search<M: FitModel>(
             SolverKind::Brent | SolverKind::Linear => {
                 coordinate_brent(obj, space, &u0, &steps, reach, &first, trace)?
             }
-            SolverKind::NelderMead => nelder_mead(obj, space, &u0, &steps, settings, trace)?,
+            SolverKind::NelderMead => {
+                nelder_mead(obj, space, &u0, costs[start], &steps, settings, trace)?
+            }
             SolverKind::Lbfgs => lbfgs(obj, space, &u0, settings, trace)?,
         };
         iterations += iters;
@@ -532,12 +534,22 @@ fn line_min<M: FitModel>(
     })
 }
 
-/// Nelder–Mead from a simplex of the grid's best point and one grid step
-/// along each axis.
+/// The spread of a Nelder–Mead simplex's errors (their standard deviation)
+/// at which it stops, as a share of the error at its start. An absolute
+/// 10⁻¹², as argmin takes it, is below the rounding of a large table's
+/// error: on the 1M-row Cook–Torrance table of `error_vs_time` (SSE 8087)
+/// the search ran to its 200-iteration limit and the fit was reported as
+/// not converged.
+const SIMPLEX_SPREAD: f64 = 1e-12;
+
+/// Nelder–Mead from a simplex of the grid's point `u0` (whose error is
+/// `e0`) and half a grid step along each axis, until the simplex's errors
+/// spread less than [`SIMPLEX_SPREAD`] of `e0`.
 fn nelder_mead<M: FitModel>(
     obj: &Objective<'_, M>,
     space: &ShapeSpace,
     u0: &[f64],
+    e0: f64,
     steps: &[f64],
     settings: &SearchSettings,
     trace: &Trace,
@@ -566,7 +578,8 @@ fn nelder_mead<M: FitModel>(
         simplex.push(v);
     }
     let solver = NelderMead::new(simplex)
-        .with_sd_tolerance(1e-12)
+        // (a start of error 0 stops once every vertex has error 0)
+        .with_sd_tolerance(SIMPLEX_SPREAD * e0.max(f64::MIN_POSITIVE))
         .map_err(|e| Error::Fit(e.to_string()))?;
     let res = Executor::new(Simplex { obj, space }, solver)
         .configure(|s| s.max_iters(settings.max_iters))
