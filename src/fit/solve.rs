@@ -383,7 +383,7 @@ fn fit_options<'a, M: FitModel + Into<Material>>(
     config: &FitConfig,
     opts: M::Options,
     start: Instant,
-    mut notes: Vec<String>,
+    notes: Vec<String>,
 ) -> Result<(FitReport, Vec<Vec<f64>>, Spent<'a>)> {
     let problem = Problem::<M>::new(samples, config.metric, opts, config.lobes);
     let space = shape_space::<M>(config, problem.lobes)?;
@@ -392,7 +392,6 @@ fn fit_options<'a, M: FitModel + Into<Material>>(
         start,
         obj.problem.weight_sum() * obj.problem.channels() as f64,
     );
-
     let settings = SearchSettings {
         solver: config.solver,
         scan_points: config.scan_points,
@@ -400,13 +399,6 @@ fn fit_options<'a, M: FitModel + Into<Material>>(
         precision: Precision::Exact,
         polished: config.polish_iters > 0,
     };
-    let (u, others, contenders, mut iterations, searched_converged) = if space.axes.is_empty() {
-        (Vec::new(), Vec::new(), 0, 0, true)
-    } else {
-        let f = search(&obj, &space, &settings, &trace)?;
-        (f.u, f.others, f.contenders, f.iterations, f.converged)
-    };
-
     let free = Free {
         rho_d: obj.rho_d.iter().map(Option::is_none).collect(),
         rho_s: (0..obj.problem.lobes)
@@ -415,145 +407,66 @@ fn fit_options<'a, M: FitModel + Into<Material>>(
         space: space.clone(),
         mix: obj.problem.mix && obj.mix_fixed.is_none(),
     };
-    // A linear metric's search objective is exact: its best point is the
-    // one to polish, with the contenders where the search located its minima
-    // to their basins only. For `log` the search is linearised, so each
-    // local solution is polished on the true residuals and the best kept.
-    let starts: Vec<Vec<f64>> = if config.metric.is_linear() {
-        std::iter::once(u)
-            .chain(others.into_iter().take(contenders))
-            .collect()
-    } else {
-        std::iter::once(u).chain(others).collect()
-    };
-    // Under a linear metric the polish's first step gets the coefficients
-    // exactly (the error is quadratic in them), so a start searched on the
-    // subsample keeps the subsample's, and the table's pass of a linear
-    // solve is saved (see `Promise::beyond_coefficients`).
-    let from_search = config.metric.is_linear() && obj.scan.is_some() && !space.axes.is_empty();
-    let starts = starts
-        .iter()
-        .map(|u| {
-            let x = if from_search {
-                obj.search_linear(&space.shapes(u))
-            } else {
-                obj.linear(&space.shapes(u))
-            };
-            trace.push(x.sse);
-            x
-        })
-        .collect();
     // With re-linearised rounds to come on a table polished on a subsample
     // first, the rounds compare their basins on that subsample and only the
     // last winner is polished on the whole table.
-    let rounds = !config.metric.is_linear() && !space.axes.is_empty();
-    let upto = if rounds && obj.refine.is_some() {
+    let upto = if relinearises(config, &space) && obj.refine.is_some() {
         Upto::Refine
     } else {
         Upto::Table
     };
-    let mut polished = polish_best(&obj, starts, &free, config, None, upto)
-        .ok_or_else(|| Error::Fit("no start for the polish".into()))?;
-    if rounds {
-        let search = Search {
-            obj: &obj,
-            space: &space,
-            settings: &settings,
-            free: &free,
-            config,
-            trace: &trace,
-            upto,
-        };
-        let (p, iters) = search.relinearised(polished)?;
-        polished = p;
-        iterations += iters;
-    }
-    if upto == Upto::Refine {
-        polished = polish_on(
-            &obj,
-            &obj.problem,
-            table_screen(&obj),
-            polished.x,
-            &free,
-            config,
-            true,
-        );
-        trace.push(polished.x.sse);
-    }
-    // (the final polish's covariance pass has summed them)
-    let error = polished
-        .errors
-        .unwrap_or_else(|| obj.problem.errors(config.metric, &polished.x));
-    trace.finish(error.metric_rmse);
-    let solver = if space.axes.is_empty() {
-        SolverKind::Linear
-    } else {
-        config.solver
-    };
-    let fitted = Fitted {
-        opts: &obj.problem.opts,
-        channels: samples.channels(),
-        x: &polished.x,
-        std_err: &polished.std_err,
+    let steps = Search {
+        obj: &obj,
+        space: &space,
+        settings: &settings,
         free: &free,
-        mix_fixed: obj.mix_fixed.as_deref(),
-        jtj: &polished.jtj,
-        // (the final polish's covariance pass has counted it)
-        support: polished
-            .support
-            .clone()
-            .unwrap_or_else(|| obj.problem.lobe_support(&polished.x)),
+        config,
+        trace: &trace,
+        upto,
     };
-    let (material, params, std_errors, undetermined, more_notes) = assemble::<M>(&fitted)?;
-    notes.extend(more_notes);
-    let fitted_something = params_free(&free) > undetermined.len();
-    if !fitted_something {
-        notes.push("nothing was fitted: the data determine none of the free parameters".into());
-    }
-    let uncertainty = polished.noise.map(|n| {
-        let (noise, sigma) = match n {
-            super::polish::Noise::Additive(s) => ("additive", s),
-            super::polish::Noise::Multiplicative(s) => ("multiplicative", s),
-        };
-        if config.metric == Metric::Relative && noise == "multiplicative" {
-            notes.push(format!(
-                "the relative metric's coefficients are biased by about −2σ² = {:.2e} (relative) under multiplicative noise σ = {sigma:.3e}; the standard errors do not include it",
-                -2.0 * sigma * sigma
-            ));
-        }
-        super::report::Uncertainty {
-            method: "sandwich-noise-model".into(),
-            noise: noise.into(),
-            sigma,
-        }
-    });
-    #[cfg(test)]
-    let prediction = prediction(&obj.problem, &polished.x);
-    #[cfg(not(test))]
-    let prediction = Vec::new();
-    let report = FitReport {
-        model: material.kind(),
-        params,
-        channels: super::report::channels_json(samples.channels()),
-        metric: config.metric,
-        solver,
-        error,
-        converged: searched_converged && polished.converged && fitted_something,
-        iterations,
-        evaluations: obj.evaluations.load(Ordering::Relaxed),
-        seconds: start.elapsed().as_secs_f64(),
-        trace: trace.points(),
-        std_errors,
-        colours: super::report::colours(&material, samples.channels()),
-        notes,
-        undetermined,
-        uncertainty,
-        // filled in for the chosen fit by `with_albedo`
-        albedo: None,
-        samples: samples.len(),
-        material,
-    };
+    let located = steps.locate()?;
+    let (report, prediction) = steps.report(samples, located, start, notes)?;
     Ok((report, prediction, Box::new(obj)))
+}
+
+/// Whether the fit re-linearises its search at the polished model: for a
+/// metric the search only linearises (`log`), with a shape to search.
+fn relinearises(config: &FitConfig, space: &ShapeSpace) -> bool {
+    !config.metric.is_linear() && !space.axes.is_empty()
+}
+
+/// What the search and the polish found.
+struct Located {
+    /// The polished solution.
+    polished: Polished,
+    /// The search's iterations, over every round.
+    iterations: u64,
+    /// Whether the first search ended on its tolerance.
+    searched_converged: bool,
+}
+
+/// The sandwich covariance's noise model for the report, with a note on the
+/// relative metric's bias under multiplicative noise.
+fn uncertainty(
+    noise: Option<super::polish::Noise>,
+    metric: Metric,
+    notes: &mut Vec<String>,
+) -> Option<super::report::Uncertainty> {
+    let (noise, sigma) = match noise? {
+        super::polish::Noise::Additive(s) => ("additive", s),
+        super::polish::Noise::Multiplicative(s) => ("multiplicative", s),
+    };
+    if metric == Metric::Relative && noise == "multiplicative" {
+        notes.push(format!(
+            "the relative metric's coefficients are biased by about −2σ² = {:.2e} (relative) under multiplicative noise σ = {sigma:.3e}; the standard errors do not include it",
+            -2.0 * sigma * sigma
+        ));
+    }
+    Some(super::report::Uncertainty {
+        method: "sandwich-noise-model".into(),
+        noise: noise.into(),
+        sigma,
+    })
 }
 
 /// The best of `starts` polished on the whole table, when it beats
@@ -727,7 +640,8 @@ const CLEAR_GAIN: f64 = 1e-9;
 /// Rounds of the search re-linearised at the polished model (`log`).
 const RELINEARISE_ROUNDS: usize = 3;
 
-/// What a search round needs.
+/// What a fit's steps after the set-up need: the search and its rounds,
+/// the polish and the report.
 struct Search<'s, 'a, M: FitModel> {
     obj: &'s Objective<'a, M>,
     space: &'s ShapeSpace,
@@ -739,7 +653,152 @@ struct Search<'s, 'a, M: FitModel> {
     upto: Upto,
 }
 
-impl<M: FitModel> Search<'_, '_, M> {
+impl<M: FitModel + Into<Material>> Search<'_, '_, M> {
+    /// The shape search from the grid, the polish of its best starts, the
+    /// re-linearised rounds where the metric needs them, and for a table
+    /// polished on its subsample first the final polish on the whole table.
+    fn locate(&self) -> Result<Located> {
+        let (obj, space, config) = (self.obj, self.space, self.config);
+        let (u, others, contenders, mut iterations, searched_converged) = if space.axes.is_empty() {
+            (Vec::new(), Vec::new(), 0, 0, true)
+        } else {
+            let f = search(obj, space, self.settings, self.trace)?;
+            (f.u, f.others, f.contenders, f.iterations, f.converged)
+        };
+        let starts = self.starts(u, others, contenders);
+        let mut polished = polish_best(obj, starts, self.free, config, None, self.upto)
+            .ok_or_else(|| Error::Fit("no start for the polish".into()))?;
+        if relinearises(config, space) {
+            let (p, iters) = self.relinearised(polished)?;
+            polished = p;
+            iterations += iters;
+        }
+        if self.upto == Upto::Refine {
+            polished = polish_on(
+                obj,
+                &obj.problem,
+                table_screen(obj),
+                polished.x,
+                self.free,
+                config,
+                true,
+            );
+            self.trace.push(polished.x.sse);
+        }
+        Ok(Located {
+            polished,
+            iterations,
+            searched_converged,
+        })
+    }
+
+    /// The polish's starts from the search's best point `u`, its other
+    /// local minima and how many of them are `contenders`.
+    fn starts(&self, u: Vec<f64>, others: Vec<Vec<f64>>, contenders: usize) -> Vec<Solution> {
+        let (obj, space, metric) = (self.obj, self.space, self.config.metric);
+        // A linear metric's search objective is exact: its best point is the
+        // one to polish, with the contenders where the search located its
+        // minima to their basins only. For `log` the search is linearised,
+        // so each local solution is polished on the true residuals and the
+        // best kept.
+        let starts: Vec<Vec<f64>> = if metric.is_linear() {
+            std::iter::once(u)
+                .chain(others.into_iter().take(contenders))
+                .collect()
+        } else {
+            std::iter::once(u).chain(others).collect()
+        };
+        // Under a linear metric the polish's first step gets the coefficients
+        // exactly (the error is quadratic in them), so a start searched on
+        // the subsample keeps the subsample's, and the table's pass of a
+        // linear solve is saved (see `Promise::beyond_coefficients`).
+        let from_search = metric.is_linear() && obj.scan.is_some() && !space.axes.is_empty();
+        starts
+            .iter()
+            .map(|u| {
+                let x = if from_search {
+                    obj.search_linear(&space.shapes(u))
+                } else {
+                    obj.linear(&space.shapes(u))
+                };
+                self.trace.push(x.sse);
+                x
+            })
+            .collect()
+    }
+
+    /// The report of the located fit — its errors, the fitted material and
+    /// its parameters, standard errors and notes — and (in tests) the
+    /// problem's own prediction at the solution.
+    fn report(
+        &self,
+        samples: &SampleSet,
+        found: Located,
+        start: Instant,
+        mut notes: Vec<String>,
+    ) -> Result<(FitReport, Vec<Vec<f64>>)> {
+        let (obj, config, free) = (self.obj, self.config, self.free);
+        let polished = found.polished;
+        // (the final polish's covariance pass has summed them)
+        let error = polished
+            .errors
+            .unwrap_or_else(|| obj.problem.errors(config.metric, &polished.x));
+        self.trace.finish(error.metric_rmse);
+        let solver = if self.space.axes.is_empty() {
+            SolverKind::Linear
+        } else {
+            config.solver
+        };
+        let fitted = Fitted {
+            opts: &obj.problem.opts,
+            channels: samples.channels(),
+            x: &polished.x,
+            std_err: &polished.std_err,
+            free,
+            mix_fixed: obj.mix_fixed.as_deref(),
+            jtj: &polished.jtj,
+            // (the final polish's covariance pass has counted it)
+            support: polished
+                .support
+                .clone()
+                .unwrap_or_else(|| obj.problem.lobe_support(&polished.x)),
+        };
+        let (material, params, std_errors, undetermined, more_notes) = assemble::<M>(&fitted)?;
+        notes.extend(more_notes);
+        let fitted_something = params_free(free) > undetermined.len();
+        if !fitted_something {
+            notes.push("nothing was fitted: the data determine none of the free parameters".into());
+        }
+        let uncertainty = uncertainty(polished.noise, config.metric, &mut notes);
+        #[cfg(test)]
+        let prediction = prediction(&obj.problem, &polished.x);
+        #[cfg(not(test))]
+        let prediction = Vec::new();
+        let report = FitReport {
+            model: material.kind(),
+            params,
+            channels: super::report::channels_json(samples.channels()),
+            metric: config.metric,
+            solver,
+            error,
+            converged: found.searched_converged && polished.converged && fitted_something,
+            iterations: found.iterations,
+            evaluations: obj.evaluations.load(Ordering::Relaxed),
+            seconds: start.elapsed().as_secs_f64(),
+            trace: self.trace.points(),
+            std_errors,
+            colours: super::report::colours(&material, samples.channels()),
+            notes,
+            undetermined,
+            uncertainty,
+            // filled in for the chosen fit by `with_albedo`
+            albedo: None,
+            samples: samples.len(),
+            material,
+        };
+        Ok((report, prediction))
+    }
+
     /// For a metric the search only linearises (`log`): the shape search
     /// again on the metric linearised at the polished model — the
     /// Gauss–Newton least-squares problem there — and each of its local
