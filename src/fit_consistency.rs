@@ -902,6 +902,76 @@ mod polish_sums {
         }
     }
 
+    /// The covariance pass takes the rows no lobe reaches from the tail's
+    /// sums (`CovTail`); visiting them one by one instead (the problem
+    /// without its tail sums) gives every sum of the pass — JᵀWJ, JᵀWr,
+    /// Σ w m², Bₐ, B_b, the six noise-model moments and the error sums and
+    /// largest error — to rounding. Phong on a noisy table with uneven
+    /// weights and zeros and an outlier out of the lobe's reach, under each
+    /// linear metric, at a sharp and a wide lobe and at a point whose
+    /// diffuse misses the table.
+    #[test]
+    fn covariance_pass_from_the_tail_sums_equals_one_row_by_row() {
+        let table = noisy_phong(9000, 31, 0.05);
+        // an outlier where the mirror cosine is below 0.1, out of every
+        // lobe's reach here, holds the largest error
+        let p = table.pairs();
+        let far = (1..table.len())
+            .find(|&k| {
+                k % 4 != 0
+                    && -p.wi_x[k] * p.wv_x[k] - p.wi_y[k] * p.wv_y[k] + p.wi_z[k] * p.wv_z[k] < 0.1
+            })
+            .expect("a row far from the mirror direction");
+        let mut values = table.all_values().to_vec();
+        values[0][far] = 50.0;
+        let full = table.with_values(values).unwrap();
+        let idx: Vec<usize> = (0..full.len()).collect();
+        let scale: Vec<f64> = idx.iter().map(|k| 0.5 * (k % 4) as f64).collect();
+        let s = full.select_weighted(&idx, &scale);
+        let free = phong_free();
+        for metric in [Metric::L2, Metric::Cosine, Metric::Relative] {
+            let pr = Problem::<Phong>::new(&s, metric, mirror_phong(), 1);
+            let rows = pr.clone().without_tail();
+            for (rho_d, rho_s, f) in [(0.31, 0.45, 2200.0), (0.31, 0.45, 8.8), (2.0, 0.5, 40.0)] {
+                let x = phong_at(rho_d, rho_s, f);
+                assert!(
+                    pr.active_end(&[&[f]]) < pr.len(),
+                    "f = {f}: some rows must be out of the lobe's reach"
+                );
+                let got = accumulate_all(&pr, metric, &x, &free, true);
+                let want = accumulate_all(&rows, metric, &x, &free, true);
+                let close = |what: &str, g: &[f64], w: &[f64]| {
+                    let scale = w.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                    assert!(scale > 0.0, "{metric:?} f = {f} {what}: all 0");
+                    for (i, (a, b)) in g.iter().zip(w).enumerate() {
+                        assert!(
+                            (a - b).abs() <= 1e-11 * scale,
+                            "{metric:?} f = {f} {what}[{i}]: {a:e} from the tail sums, \
+                             {b:e} row by row"
+                        );
+                    }
+                };
+                close("Σ w m²", &[got.sse], &[want.sse]);
+                close("JᵀWJ", got.jtj.as_slice(), want.jtj.as_slice());
+                close("JᵀWr", got.jtr.as_slice(), want.jtr.as_slice());
+                let (g, w) = (got.cov.expect("covariance"), want.cov.expect("covariance"));
+                close("Bₐ", g.ba.as_slice(), w.ba.as_slice());
+                close("B_b", g.bb.as_slice(), w.bb.as_slice());
+                for i in 0..6 {
+                    if i == 5 {
+                        // every row's R > 0: none adds to the last moment
+                        assert_eq!((g.reg[5], w.reg[5]), (0.0, 0.0), "{metric:?}");
+                    } else {
+                        close(&format!("moment {i}"), &[g.reg[i]], &[w.reg[i]]);
+                    }
+                }
+                for i in 0..5 {
+                    close(&format!("error sum {i}"), &[g.errors[i]], &[w.errors[i]]);
+                }
+            }
+        }
+    }
+
     /// The covariance pass counts each lobe's support as
     /// [`Problem::lobe_support`] does (which the test above holds to a plain
     /// count), from a lobe a few samples hold to one wide enough that the

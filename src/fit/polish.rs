@@ -19,8 +19,9 @@
 
 use super::metric::Metric;
 use super::objective::ShapeSpace;
-use super::problem::{Largest, Problem, Solution, MAX_LOBES, MAX_SHAPES};
+use super::problem::{Largest, Problem, Solution, TailView, MAX_LOBES, MAX_SHAPES};
 use crate::bases::FitModel;
+use crate::geometry::INV_PI;
 use nalgebra::{DMatrix, DVector};
 use std::cell::{Cell, RefCell};
 
@@ -637,13 +638,9 @@ pub(crate) fn accumulate_all<M: FitModel>(
 ) -> Acc {
     // For a linear metric the samples out of every lobe's reach contribute
     // only diffuse residuals ρd·b0 − y, whose sums the problem holds per
-    // bucket: visit only the samples some lobe reaches (the covariance pass
-    // visits every sample).
-    let tail = if cov {
-        None
-    } else {
-        pr.tail_from(&x.shape_refs())
-    };
+    // bucket (those of the covariance pass too): visit only the samples
+    // some lobe reaches.
+    let tail = pr.tail_from(&x.shape_refs());
     let n = tail.as_ref().map_or(pr.len(), |t| t.end);
     let add = |mut a: Acc, b: Acc| {
         a.jtj += b.jtj;
@@ -675,12 +672,59 @@ pub(crate) fn accumulate_all<M: FitModel>(
         // centred sums (see `Tail`): the residual is d·b0 − u, d = ρd − r₀
         for (c, t) in tail.sums.iter().enumerate() {
             let d = x.rho_d[c] - tail.reference[c];
-            acc.sse += (d * d * t[0] - 2.0 * d * t[1] + t[2]).max(0.0);
+            let sse = (d * d * t[0] - 2.0 * d * t[1] + t[2]).max(0.0);
+            acc.sse += sse;
             acc.jtj[(c, c)] += t[0];
             acc.jtr[c] += d * t[0] - t[1];
+            if let Some(s) = acc.cov.as_mut() {
+                s.errors[0] += sse;
+                add_tail_cov(s, &tail, c, x.rho_d[c]);
+            }
         }
     }
     acc
+}
+
+/// Adds to the covariance pass's sums `s` what the rows of `tail` give in
+/// channel `c` (diffuse ρd): what [`LaneSums::add`] and
+/// [`Moments::add_errors`] add row by row, from the tail's sums (see
+/// [`CovTail`]). Above the horizon R = ρd/π, below it R = 0 (u = y there);
+/// the residual over the metric's derivative is R − y, and ε² of the noise
+/// models is (R − y)².
+fn add_tail_cov(s: &mut CovSums, tail: &TailView<'_>, c: usize, rho_d: f64) {
+    let (a, b) = (&tail.cov[c], &tail.below[c]);
+    let d = rho_d - tail.reference[c];
+    let r = rho_d * INV_PI;
+    let r2 = r * r;
+    // Σ w (R − y)² = Σ w (d/π − u)² above the horizon
+    let above =
+        |t: &[f64; 3]| (d * d * INV_PI * INV_PI * t[0] - 2.0 * d * INV_PI * t[1] + t[2]).max(0.0);
+    let (a_on, a_all) = (above(&a.on), above(&a.all));
+    s.reg[0] += a.on[0] + b.on[0];
+    s.reg[1] += a_on + b.on[2];
+    if r2 > 0.0 {
+        s.reg[2] += a.on[0];
+        s.reg[3] += a_on / r2;
+        s.reg[4] += a.on[0] * r2.ln();
+        s.reg[5] += b.on[2];
+    } else {
+        s.reg[5] += a_on + b.on[2];
+    }
+    // the Jacobian row is (s·b0): Bₐ gets Σ ω² b0², B_b Σ ω² b0² R²
+    let b0b0 = INV_PI * INV_PI;
+    s.ba[(c, c)] += b0b0 * a.om2;
+    s.bb[(c, c)] += b0b0 * a.om2 * r2;
+    s.errors[1] += a_all + b.all[2];
+    s.errors[2] += a.wy2 + b.wy2;
+    s.errors[3] += a.all[0] + b.all[0];
+    let mut most = s.errors[4];
+    if a.y_lo <= a.y_hi {
+        most = most.max((r - a.y_lo).abs()).max((a.y_hi - r).abs());
+    }
+    if b.y_lo <= b.y_hi {
+        most = most.max(b.y_lo.abs()).max(b.y_hi.abs());
+    }
+    s.errors[4] = most;
 }
 
 /// What the polish found.

@@ -84,6 +84,11 @@ pub(crate) struct TailView<'p> {
     pub sums: &'p [[f64; 3]],
     /// The reference diffuse per channel.
     pub reference: &'p [f64],
+    /// Per channel, the sums of those above the horizon that the
+    /// covariance pass needs (see [`CovTail`]).
+    pub cov: &'p [CovTail],
+    /// Per channel, the same sums of the rows below the horizon.
+    pub below: &'p [CovTail],
 }
 
 /// Per bucket boundary b and channel c, sums over the samples from
@@ -99,6 +104,80 @@ pub(crate) struct Tail {
     pub reference: Vec<f64>,
     /// Indexed [bucket boundary][channel].
     pub sums: Vec<Vec<[f64; 3]>>,
+    /// Indexed [bucket boundary][channel]: the rows from `bucket_start[b]`
+    /// up to the horizon (the first row below it), where b0 = 1/π.
+    pub cov: Vec<Vec<CovTail>>,
+    /// Per channel: the rows below the horizon, where b0 = 0.
+    pub below: Vec<CovTail>,
+}
+
+/// What the covariance pass adds up over rows whose Jacobian rows hold the
+/// diffuse entry alone (see `polish::accumulate_all`), for one channel and
+/// a set of rows with one diffuse basis b0, u = y − r₀·b0 as in [`Tail`]:
+/// under a linear metric the residual is s·(ρd b0 − y) with s the metric's
+/// derivative, so every sum of the pass is a quadratic in ρd over these,
+/// and the largest |ρd b0 − y| is at the smallest or the largest y.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct CovTail {
+    /// Σ w, Σ w u, Σ w u² over the rows whose s is not 0 (the pass's
+    /// noise-model moments), w the table's weight.
+    pub on: [f64; 3],
+    /// Σ w, Σ w u, Σ w u² over every row (the error measures).
+    pub all: [f64; 3],
+    /// Σ ω², ω = w·s² the metric weight (the sandwich's Bₐ and B_b).
+    pub om2: f64,
+    /// Σ w y².
+    pub wy2: f64,
+    /// The smallest and the largest y of weight ≠ 0 (+∞ and −∞ for none).
+    pub y_lo: f64,
+    pub y_hi: f64,
+}
+
+impl Default for CovTail {
+    fn default() -> Self {
+        CovTail {
+            on: [0.0; 3],
+            all: [0.0; 3],
+            om2: 0.0,
+            wy2: 0.0,
+            y_lo: f64::INFINITY,
+            y_hi: f64::NEG_INFINITY,
+        }
+    }
+}
+
+impl CovTail {
+    /// Adds one row's part: weight `w`, metric weight `om`, value `y`, `u`,
+    /// metric derivative `s`.
+    #[inline(always)]
+    fn add_row(&mut self, w: f64, om: f64, y: f64, u: f64, s: f64) {
+        // rows of weight 0 are left out, as in the pass (selects: the
+        // loop has no branch)
+        let keep = w != 0.0;
+        let on = keep && s * s > 0.0;
+        let wo = if on { w } else { 0.0 };
+        self.on[0] += wo;
+        self.on[1] += wo * u;
+        self.on[2] += wo * u * u;
+        self.all[0] += w;
+        self.all[1] += w * u;
+        self.all[2] += w * u * u;
+        self.om2 += om * om;
+        self.wy2 += w * y * y;
+        self.y_lo = if keep && y < self.y_lo { y } else { self.y_lo };
+        self.y_hi = if keep && y > self.y_hi { y } else { self.y_hi };
+    }
+
+    fn merge(&mut self, o: &CovTail) {
+        for i in 0..3 {
+            self.on[i] += o.on[i];
+            self.all[i] += o.all[i];
+        }
+        self.om2 += o.om2;
+        self.wy2 += o.wy2;
+        self.y_lo = self.y_lo.min(o.y_lo);
+        self.y_hi = self.y_hi.max(o.y_hi);
+    }
 }
 
 /// Reach buckets per octave: the boundaries are 2^e·(1 + j/4), read off a
@@ -129,6 +208,43 @@ struct Sorted<G> {
     /// The start of each key 0..=[`BELOW`] in the sorted order, and the
     /// number of rows at the end.
     bucket_start: Vec<usize>,
+}
+
+/// Rows per work item of [`value_range`].
+const SCAN_CHUNK: usize = 64 * 1024;
+
+/// The largest value of any channel (0 for none above it), and whether
+/// every weight equals the first: one parallel pass over the columns, in
+/// loops without early exits that the compiler vectorises (the values are
+/// finite, see `check_fittable`, so a comparison is a maximum).
+fn value_range(samples: &SampleSet) -> (f64, bool) {
+    let (values, weights) = (samples.all_values(), samples.weight());
+    let w0 = weights.first().copied().unwrap_or(0.0);
+    crate::par::chunked_reduce(
+        samples.len(),
+        SCAN_CHUNK,
+        || (0.0, true),
+        |r| {
+            let most = |c: &[f64]| {
+                let mut lanes = [0.0f64; 8];
+                let mut parts = c.chunks_exact(8);
+                for group in &mut parts {
+                    for (m, &v) in lanes.iter_mut().zip(group) {
+                        *m = if v > *m { v } else { *m };
+                    }
+                }
+                let rest = parts.remainder().iter().fold(0.0f64, |a, &b| a.max(b));
+                lanes.iter().fold(rest, |a, &b| a.max(b))
+            };
+            let y_max = values
+                .iter()
+                .map(|c| most(&c[r.clone()]))
+                .fold(0.0, f64::max);
+            let same = weights[r].iter().fold(true, |a, &w| a & (w == w0));
+            (y_max, same)
+        },
+        |a, b| (a.0.max(b.0), a.1 && b.1),
+    )
 }
 
 /// Rows per block of the set-up's first pass (a power of two; small enough
@@ -397,20 +513,13 @@ impl<'a, M: FitModel> Problem<'a, M> {
         } else {
             0
         };
-        let y_max = samples
-            .all_values()
-            .iter()
-            .flat_map(|c| c.iter())
-            .fold(0.0f64, |a, &b| a.max(b));
+        let (y_max, uniform) = value_range(samples);
         let floor = Metric::relative_floor(y_max);
 
         // the weights over their largest (every sum is a ratio or scales
         // out; weights of 10³⁰⁸ would overflow Σ w): equal weights, the usual
         // case, become 1 without a scatter
         let weights = samples.weight();
-        let uniform = weights
-            .first()
-            .is_none_or(|&w0| weights.iter().all(|&x| x == w0));
         let mut columns: Vec<&[f64]> = samples.all_values().iter().map(Vec::as_slice).collect();
         if !uniform {
             columns.push(weights);
@@ -456,9 +565,17 @@ impl<'a, M: FitModel> Problem<'a, M> {
         };
         pr.static_part = pr.diffuse_sums();
         if metric.is_linear() {
-            pr.tail = pr.tail_sums();
+            pr.tail = pr.tail_sums(metric);
         }
         pr
+    }
+
+    /// This problem without its tail sums, so that every pass visits every
+    /// row (for the tests that hold those sums to the rows').
+    #[cfg(test)]
+    pub(crate) fn without_tail(mut self) -> Self {
+        self.tail = Tail::default();
+        self
     }
 
     /// The table row of each problem row.
@@ -542,6 +659,8 @@ impl<'a, M: FitModel> Problem<'a, M> {
             end: self.bucket_start[b],
             sums: &self.tail.sums[b],
             reference: &self.tail.reference,
+            cov: &self.tail.cov[b],
+            below: &self.tail.below,
         })
     }
 
@@ -678,8 +797,9 @@ impl<'a, M: FitModel> Problem<'a, M> {
         )
     }
 
-    /// See [`Tail`]: suffix sums over whole buckets.
-    fn tail_sums(&self) -> Tail {
+    /// See [`Tail`]: suffix sums over whole buckets, under the linear
+    /// `metric`.
+    fn tail_sums(&self, metric: Metric) -> Tail {
         let nb = self.bucket_start.len();
         let nc = self.channels();
         let n = self.len();
@@ -710,18 +830,26 @@ impl<'a, M: FitModel> Problem<'a, M> {
             while k < hi {
                 let end = self.bucket_start[b + 1].min(hi);
                 if end > k {
-                    let part: Vec<[f64; 3]> = (0..nc)
+                    // (a bucket lies on one side of the horizon: b0 is one
+                    // value over the run)
+                    let b0 = self.b0(k);
+                    let part: Vec<([f64; 3], CovTail)> = (0..nc)
                         .map(|c| {
-                            let (w, y, r0) = (self.weights(c), &self.y[c], reference[c]);
+                            let (om, y, r0) = (self.weights(c), &self.y[c], reference[c]);
                             let mut t = [0.0; 3];
+                            let mut cov = CovTail::default();
                             for j in k..end {
-                                let (om, b0) = (w[j], self.b0(j));
                                 let u = y[j] - r0 * b0;
-                                t[0] += om * b0 * b0;
-                                t[1] += om * b0 * u;
-                                t[2] += om * u * u;
+                                t[0] += om[j] * b0 * b0;
+                                t[1] += om[j] * b0 * u;
+                                t[2] += om[j] * u * u;
+                                let ci = self.cos_i.get(j).copied().unwrap_or(1.0);
+                                // (a linear metric's derivative does not
+                                // depend on the model value)
+                                let s = metric.residual_derivative(0.0, y[j], ci, self.floor);
+                                cov.add_row(self.wt[j], om[j], y[j], u, s);
                             }
-                            t
+                            (t, cov)
                         })
                         .collect();
                     out.push((b, part));
@@ -732,22 +860,33 @@ impl<'a, M: FitModel> Problem<'a, M> {
             out
         });
         let mut sums = vec![vec![[0.0f64; 3]; nc]; nb];
+        let mut cov = vec![vec![CovTail::default(); nc]; nb];
         for (b, part) in per_chunk.into_iter().flatten() {
-            for (s, t) in sums[b].iter_mut().zip(part) {
+            for ((s, v), (t, w)) in sums[b].iter_mut().zip(cov[b].iter_mut()).zip(part) {
                 for i in 0..3 {
                     s[i] += t[i];
                 }
+                v.merge(&w);
             }
         }
-        // suffix sums: entry b covers bucket_start[b]..n
+        // suffix sums: entry b covers bucket_start[b]..n, and for `cov` up
+        // to the horizon (the start of key BELOW), the rows below it apart
+        let below = std::mem::replace(&mut cov[BELOW], vec![CovTail::default(); nc]);
         for b in (0..nb - 1).rev() {
             for c in 0..nc {
                 for i in 0..3 {
                     sums[b][c][i] += sums[b + 1][c][i];
                 }
+                let next = cov[b + 1][c];
+                cov[b][c].merge(&next);
             }
         }
-        Tail { reference, sums }
+        Tail {
+            reference,
+            sums,
+            cov,
+            below,
+        }
     }
 
     /// The lobe parts of lobe `prepared` over samples `range` into `a`, `b`
