@@ -108,8 +108,9 @@ pub(crate) struct CovSums {
     /// it is not 0).
     pub reg: [f64; 6],
     /// The sums of the fit's error measures at the point (see
-    /// [`super::FitErrors::from_sums`]), which the covariance pass visits
-    /// every sample for anyway.
+    /// [`super::FitErrors::from_sums`]), which the covariance pass takes
+    /// over every sample anyway (under a linear metric those out of every
+    /// lobe's reach from the tail's sums).
     pub errors: [f64; 5],
     /// Each lobe's largest values (see [`Problem::lobe_support`]), which
     /// the pass computes the lobes for anyway.
@@ -639,8 +640,12 @@ pub(crate) fn accumulate_all<M: FitModel>(
     // For a linear metric the samples out of every lobe's reach contribute
     // only diffuse residuals ρd·b0 − y, whose sums the problem holds per
     // bucket (those of the covariance pass too): visit only the samples
-    // some lobe reaches.
-    let tail = pr.tail_from(&x.shape_refs());
+    // some lobe reaches. The covariance pass visits every sample where the
+    // tail's residuals are at the rounding of its values (see
+    // `TAIL_ROUNDING`).
+    let tail = pr
+        .tail_from(&x.shape_refs())
+        .filter(|t| !cov || beyond_rounding(t, x));
     let n = tail.as_ref().map_or(pr.len(), |t| t.end);
     let add = |mut a: Acc, b: Acc| {
         a.jtj += b.jtj;
@@ -672,7 +677,7 @@ pub(crate) fn accumulate_all<M: FitModel>(
         // centred sums (see `Tail`): the residual is d·b0 − u, d = ρd − r₀
         for (c, t) in tail.sums.iter().enumerate() {
             let d = x.rho_d[c] - tail.reference[c];
-            let sse = (d * d * t[0] - 2.0 * d * t[1] + t[2]).max(0.0);
+            let sse = centred_sse(t, d);
             acc.sse += sse;
             acc.jtj[(c, c)] += t[0];
             acc.jtr[c] += d * t[0] - t[1];
@@ -683,6 +688,35 @@ pub(crate) fn accumulate_all<M: FitModel>(
         }
     }
     acc
+}
+
+/// The tail's share Σ ω e² / Σ ω y² below which the covariance pass visits
+/// its rows. Its error sums are what the report's error measures are made
+/// of, and a residual e = R − y computed row by row, as the material's own
+/// error measures compute it, carries a rounding of about ε·|y|: from the
+/// centred sums the same sums come out rounded differently, by up to about
+/// ε/ρ of themselves for a relative residual ρ (7·10⁻⁸ on a noiseless
+/// Ward–Dür table with RMSE 2·10⁻¹⁴ against the 10⁻⁹ the round-trip tests
+/// hold the report to). Below ρ = 3·10⁻⁷ the rows are visited.
+const TAIL_ROUNDING: f64 = 1e-13;
+
+/// Whether the tail's residuals at `x` are well above the rounding of its
+/// values (see [`TAIL_ROUNDING`]): Σ ω e² > TAIL_ROUNDING · Σ ω y² over
+/// its rows, from its centred sums (y = u + r₀·b0).
+fn beyond_rounding(tail: &TailView<'_>, x: &Solution) -> bool {
+    let (mut e2, mut y2) = (0.0, 0.0);
+    for (c, t) in tail.sums.iter().enumerate() {
+        let (r0, d) = (tail.reference[c], x.rho_d[c] - tail.reference[c]);
+        e2 += centred_sse(t, d);
+        y2 += (t[2] + 2.0 * r0 * t[1] + r0 * r0 * t[0]).max(0.0);
+    }
+    e2 > TAIL_ROUNDING * y2
+}
+
+/// Σ ω (d·b0 − u)² from the centred sums `t` = [Σ ω b0², Σ ω b0 u, Σ ω u²] of
+/// the tail (see `Tail`), d = ρd − r₀; never below 0 for rounding.
+fn centred_sse(t: &[f64; 3], d: f64) -> f64 {
+    (d * d * t[0] - 2.0 * d * t[1] + t[2]).max(0.0)
 }
 
 /// Adds to the covariance pass's sums `s` what the rows of `tail` give in
@@ -1011,8 +1045,10 @@ pub(crate) fn polish_from<'a, M: FitModel>(
         }
     }
     let (std_err, noise, jtj, errors, support) = if run.covariance {
-        // the covariance pass at the final point, over every sample (the
-        // last step's own pass where that was one, see `SPECULATE`)
+        // the covariance pass at the final point, over every sample (those
+        // out of every lobe's reach from the tail's sums under a linear
+        // metric; the last step's own pass where that was one, see
+        // `SPECULATE`)
         let speculated = steps.speculated_at.borrow();
         let final_pass =
             if acc.cov.is_some() && speculated.as_ref().is_some_and(|a| a.same_point(&x)) {
@@ -1060,9 +1096,9 @@ enum Step {
 /// promise beyond the coefficients' part counts (see
 /// [`Promise::beyond_coefficients`]): that part is exact, so a start whose
 /// coefficients come from the search's subsample is one step from the
-/// minimum too. A covariance pass visits every row, where a plain one
-/// leaves out those no lobe reaches, so a guess that turns out wrong costs
-/// one pass's difference.
+/// minimum too. A covariance pass adds the sandwich's and the error
+/// measures' sums to a plain pass's, so a guess that turns out wrong costs
+/// that difference.
 const SPECULATE: f64 = 1e-6;
 
 /// Largest damping tried before the point is taken as a minimum: the
