@@ -147,27 +147,6 @@ impl Default for CovTail {
 }
 
 impl CovTail {
-    /// Adds one row's part: weight `w`, metric weight `om`, value `y`, `u`,
-    /// metric derivative `s`.
-    #[inline(always)]
-    fn add_row(&mut self, w: f64, om: f64, y: f64, u: f64, s: f64) {
-        // rows of weight 0 are left out, as in the pass (selects: the
-        // loop has no branch)
-        let keep = w != 0.0;
-        let on = keep && s * s > 0.0;
-        let wo = if on { w } else { 0.0 };
-        self.on[0] += wo;
-        self.on[1] += wo * u;
-        self.on[2] += wo * u * u;
-        self.all[0] += w;
-        self.all[1] += w * u;
-        self.all[2] += w * u * u;
-        self.om2 += om * om;
-        self.wy2 += w * y * y;
-        self.y_lo = if keep && y < self.y_lo { y } else { self.y_lo };
-        self.y_hi = if keep && y > self.y_hi { y } else { self.y_hi };
-    }
-
     fn merge(&mut self, o: &CovTail) {
         for i in 0..3 {
             self.on[i] += o.on[i];
@@ -178,6 +157,130 @@ impl CovTail {
         self.y_lo = self.y_lo.min(o.y_lo);
         self.y_hi = self.y_hi.max(o.y_hi);
     }
+}
+
+/// Lanes of independent sums in [`RunLanes`].
+const LANES: usize = 4;
+
+/// The sums of one channel over a run of rows with one diffuse basis b0
+/// for [`Tail`] (`t`) and [`CovTail`] (the rest), in [`LANES`] lanes of
+/// independent sums and without branches (selects), so that the compiler
+/// vectorises the loop (one sum per row, added in order, did not).
+struct RunLanes {
+    t: [[f64; LANES]; 3],
+    on: [[f64; LANES]; 3],
+    all: [[f64; LANES]; 3],
+    om2: [f64; LANES],
+    wy2: [f64; LANES],
+    lo: [f64; LANES],
+    hi: [f64; LANES],
+}
+
+impl RunLanes {
+    fn new() -> RunLanes {
+        RunLanes {
+            t: [[0.0; LANES]; 3],
+            on: [[0.0; LANES]; 3],
+            all: [[0.0; LANES]; 3],
+            om2: [0.0; LANES],
+            wy2: [0.0; LANES],
+            lo: [f64::INFINITY; LANES],
+            hi: [f64::NEG_INFINITY; LANES],
+        }
+    }
+
+    /// Adds to lane `l` one row: weight `w`, metric weight `om`, value `y`,
+    /// metric derivative `s`; u = y − r₀·b0.
+    #[inline(always)]
+    fn add(&mut self, l: usize, [w, om, y, s]: [f64; 4], b0: f64, r0: f64) {
+        let u = y - r0 * b0;
+        self.t[0][l] += om * b0 * b0;
+        self.t[1][l] += om * b0 * u;
+        self.t[2][l] += om * u * u;
+        // rows of weight 0 are left out, as in the pass
+        let keep = w != 0.0;
+        let wo = if keep && s * s > 0.0 { w } else { 0.0 };
+        self.on[0][l] += wo;
+        self.on[1][l] += wo * u;
+        self.on[2][l] += wo * u * u;
+        self.all[0][l] += w;
+        self.all[1][l] += w * u;
+        self.all[2][l] += w * u * u;
+        self.om2[l] += om * om;
+        self.wy2[l] += w * y * y;
+        self.lo[l] = if keep && y < self.lo[l] {
+            y
+        } else {
+            self.lo[l]
+        };
+        self.hi[l] = if keep && y > self.hi[l] {
+            y
+        } else {
+            self.hi[l]
+        };
+    }
+
+    fn finish(self) -> ([f64; 3], CovTail) {
+        let sum = |v: [f64; LANES]| v.iter().sum::<f64>();
+        let cov = CovTail {
+            on: self.on.map(sum),
+            all: self.all.map(sum),
+            om2: sum(self.om2),
+            wy2: sum(self.wy2),
+            y_lo: self.lo.iter().fold(f64::INFINITY, |a, &b| a.min(b)),
+            y_hi: self.hi.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b)),
+        };
+        (self.t.map(sum), cov)
+    }
+}
+
+/// One channel's columns over a run of rows (see [`run_sums`]).
+struct RunRows<'a> {
+    /// Metric weights.
+    om: &'a [f64],
+    /// The table's weights.
+    wt: &'a [f64],
+    y: &'a [f64],
+    /// cos θi, empty where the metric does not use it.
+    cos_i: &'a [f64],
+}
+
+/// The [`RunLanes`] sums of `rows` (one diffuse basis `b0` over them,
+/// reference diffuse `r0`) under `metric`, a linear one: its derivative
+/// does not depend on the model value. `COS`: the derivative reads
+/// `rows.cos_i`, of the rows' length (else cos θi = 1). Inlined where
+/// `metric` is a constant, so that the derivative's `match` folds away.
+#[inline(always)]
+fn run_sums<const COS: bool>(
+    rows: &RunRows<'_>,
+    b0: f64,
+    r0: f64,
+    metric: Metric,
+    floor: f64,
+) -> ([f64; 3], CovTail) {
+    let n = rows.y.len();
+    let (om, wt, y) = (&rows.om[..n], &rows.wt[..n], rows.y);
+    // (without `COS` a column of the same length stands in, unread)
+    let ci = if COS { &rows.cos_i[..n] } else { wt };
+    let row = |w: f64, om: f64, y: f64, c: f64| {
+        let c = if COS { c } else { 1.0 };
+        [w, om, y, metric.residual_derivative(0.0, y, c, floor)]
+    };
+    let mut acc = RunLanes::new();
+    let blocks = om
+        .chunks_exact(LANES)
+        .zip(wt.chunks_exact(LANES))
+        .zip(y.chunks_exact(LANES))
+        .zip(ci.chunks_exact(LANES));
+    for (((om, wt), y), ci) in blocks {
+        for l in 0..LANES {
+            acc.add(l, row(wt[l], om[l], y[l], ci[l]), b0, r0);
+        }
+    }
+    for k in n - n % LANES..n {
+        acc.add(0, row(wt[k], om[k], y[k], ci[k]), b0, r0);
+    }
+    acc.finish()
 }
 
 /// Reach buckets per octave: the boundaries are 2^e·(1 + j/4), read off a
@@ -835,21 +938,39 @@ impl<'a, M: FitModel> Problem<'a, M> {
                     let b0 = self.b0(k);
                     let part: Vec<([f64; 3], CovTail)> = (0..nc)
                         .map(|c| {
-                            let (om, y, r0) = (self.weights(c), &self.y[c], reference[c]);
-                            let mut t = [0.0; 3];
-                            let mut cov = CovTail::default();
-                            for j in k..end {
-                                let u = y[j] - r0 * b0;
-                                t[0] += om[j] * b0 * b0;
-                                t[1] += om[j] * b0 * u;
-                                t[2] += om[j] * u * u;
-                                let ci = self.cos_i.get(j).copied().unwrap_or(1.0);
-                                // (a linear metric's derivative does not
-                                // depend on the model value)
-                                let s = metric.residual_derivative(0.0, y[j], ci, self.floor);
-                                cov.add_row(self.wt[j], om[j], y[j], u, s);
-                            }
-                            (t, cov)
+                            let rows = RunRows {
+                                om: &self.weights(c)[k..end],
+                                wt: &self.wt[k..end],
+                                y: &self.y[c][k..end],
+                                cos_i: self.cos_i.get(k..end).unwrap_or_default(),
+                            };
+                            let (r0, floor) = (reference[c], self.floor);
+                            // (one call per metric, each a constant there; a
+                            // metric that uses cos θi has the column)
+                            let cos = self.cos_i.len() >= end;
+                            crate::simd::wide(
+                                #[inline(always)]
+                                || match (metric, cos) {
+                                    (Metric::L2, _) => {
+                                        run_sums::<false>(&rows, b0, r0, Metric::L2, floor)
+                                    }
+                                    (Metric::Relative, _) => {
+                                        run_sums::<false>(&rows, b0, r0, Metric::Relative, floor)
+                                    }
+                                    (Metric::Cosine, true) => {
+                                        run_sums::<true>(&rows, b0, r0, Metric::Cosine, floor)
+                                    }
+                                    (Metric::Cosine, false) => {
+                                        run_sums::<false>(&rows, b0, r0, Metric::Cosine, floor)
+                                    }
+                                    (Metric::Log, true) => {
+                                        run_sums::<true>(&rows, b0, r0, Metric::Log, floor)
+                                    }
+                                    (Metric::Log, false) => {
+                                        run_sums::<false>(&rows, b0, r0, Metric::Log, floor)
+                                    }
+                                },
+                            )
                         })
                         .collect();
                     out.push((b, part));
