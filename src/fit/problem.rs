@@ -164,8 +164,9 @@ const LANES: usize = 4;
 
 /// The sums of one channel over a run of rows with one diffuse basis b0
 /// for [`Tail`] (`t`) and [`CovTail`] (the rest), in [`LANES`] lanes of
-/// independent sums and without branches (selects), so that the compiler
-/// vectorises the loop (one sum per row, added in order, did not).
+/// independent sums without branches (selects), run inside the AVX2 path:
+/// on the Phong 1M fit 11.5M instructions fewer than one sum per row
+/// added in order (callgrind, README "What changed for speed").
 struct RunLanes {
     t: [[f64; LANES]; 3],
     on: [[f64; LANES]; 3],
