@@ -1,8 +1,8 @@
 //! The fitting driver: typed settings, then for one model type — generic,
-//! monomorphised — the steps: problem set-up ([`super::problem`]), the shape
-//! search on the variable-projection objective ([`super::search`],
-//! [`super::objective`]), the polish ([`super::polish`]) and the report
-//! ([`super::assemble`]).
+//! monomorphised — the steps: problem set-up (`fit::problem`), the shape
+//! search on the variable-projection objective (`fit::search`,
+//! `fit::objective`), the polish (`fit::polish`) and the report
+//! (`fit::assemble`); those modules are private to the fitter.
 
 use super::assemble::{assemble, Fitted};
 use super::metric::Metric;
