@@ -467,6 +467,44 @@ fn phong_lobe_is_chosen_when_not_fixed() {
 }
 
 #[test]
+fn large_tables_screen_the_lobes_on_a_subsample() {
+    // Above 2·10⁵ rows both lobes are first scored on a 1-in-k stride
+    // subsample, and only the one within 1 % of the best there is fitted to
+    // the whole table; the note gives the other's score, which must be the
+    // metric RMSE of that lobe's own fit to the same subsample.
+    for (truth_lobe, other, f) in [("halfway", "mirror", 200.0), ("mirror", "halfway", 50.0)] {
+        let truth = Material::from_args(
+            "phong",
+            &format!("rho_d=0.3,rho_s=0.5,f={f},lobe={truth_lobe}"),
+        )
+        .unwrap();
+        let noise = synth::Noise {
+            multiplicative: 0.02,
+            ..Default::default()
+        };
+        let s = table(&truth, 250_000, 43, noise, None);
+        let r = fit(&s, ModelKind::Phong, &FitConfig::default()).unwrap();
+        assert_eq!(r.params["lobe"], ParamValue::Word(truth_lobe.into()));
+        let tail = format!(" for lobe={other} on a 1-in-10 subsample");
+        let note = &r.notes[0];
+        let at = note.find(&tail).unwrap_or_else(|| panic!("{note}"));
+        let score: f64 = note[..at].rsplit(' ').next().unwrap().parse().unwrap();
+        let own = fit(
+            &s.every(10),
+            ModelKind::Phong,
+            &cfg(&format!("lobe={other}")),
+        )
+        .unwrap();
+        assert!(
+            (score - own.error.metric_rmse).abs() <= 1e-4 * own.error.metric_rmse,
+            "{note}: {} from the subsample's own fit",
+            own.error.metric_rmse
+        );
+        assert!(score > 1.01 * r.error.metric_rmse, "{note}");
+    }
+}
+
+#[test]
 fn large_tables_take_the_subsampled_search_and_still_recover_exactly() {
     // Above 2·10⁵ rows the scan and the outer solver run on a subsample
     // (every row a sharp lobe reaches, plus a reweighted stride sample) and

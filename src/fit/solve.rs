@@ -327,8 +327,8 @@ struct Screened {
 }
 
 /// The candidates worth fitting to the whole table: all of them on a small
-/// table; on a large one, those whose full fit (search and polish) to a
-/// 1-in-k stride subsample comes within [`CHOICE_MARGIN`] of the best there.
+/// table; on a large one, those whose fit to a 1-in-k stride subsample
+/// ([`screen_score`]) comes within [`CHOICE_MARGIN`] of the best there.
 /// A stride subsample may miss a very sharp lobe's few samples; then every
 /// candidate fits it about equally badly and all stay in.
 fn screen_candidates<M: FitModel + Into<Material>>(
@@ -345,14 +345,7 @@ fn screen_candidates<M: FitModel + Into<Material>>(
     // chunks, too few to keep both cores busy on one fit (each task frees
     // its fit's tables)
     let fitted = crate::par::map_each(candidates.len(), |k| {
-        fit_options::<M>(
-            &sub,
-            config,
-            candidates[k].clone(),
-            Instant::now(),
-            Vec::new(),
-        )
-        .map(|(report, _, _)| report)
+        screen_score::<M>(&sub, config, candidates[k].clone())
     });
     let mut scored = Vec::with_capacity(candidates.len());
     let mut screened = Screened::default();
@@ -360,7 +353,7 @@ fn screen_candidates<M: FitModel + Into<Material>>(
         let r = fit?;
         screened.evaluations += r.evaluations;
         screened.iterations += r.iterations;
-        scored.push((r.error.metric_rmse, o));
+        scored.push((r.metric_rmse, o));
     }
     let best = scored.iter().map(|(e, _)| *e).fold(f64::INFINITY, f64::min);
     let mut kept = Vec::new();
@@ -375,6 +368,60 @@ fn screen_candidates<M: FitModel + Into<Material>>(
         }
     }
     Ok((kept, screened))
+}
+
+/// One candidate's score on the screen's subsample.
+struct Score {
+    metric_rmse: f64,
+    evaluations: u64,
+    iterations: u64,
+}
+
+/// The metric RMSE of candidate `opts` fitted to the screen's subsample
+/// `sub`. Under a linear metric the search's objective is the metric's own
+/// error with the coefficients solved exactly, so the search's minimum is
+/// the score: located to its basin only ([`Precision::Basin`]: Brent's
+/// tolerance 10⁻³ on each coordinate, where the error departs from its
+/// minimum to second order), and with no polish after it (Phong's polish
+/// and covariance pass took 0.8 ms of each candidate's 3.4–4.5 ms on 25k
+/// rows). Under `log` the search is linearised, so the candidate is fitted
+/// in full and its polished error scores it.
+fn screen_score<M: FitModel + Into<Material>>(
+    sub: &SampleSet,
+    config: &FitConfig,
+    opts: M::Options,
+) -> Result<Score> {
+    if !config.metric.is_linear() {
+        let (r, _, _) = fit_options::<M>(sub, config, opts, Instant::now(), Vec::new())?;
+        return Ok(Score {
+            metric_rmse: r.error.metric_rmse,
+            evaluations: r.evaluations,
+            iterations: r.iterations,
+        });
+    }
+    let problem = Problem::<M>::new(sub, config.metric, opts, config.lobes);
+    let space = shape_space::<M>(config, problem.lobes)?;
+    let obj = objective(problem, &space, config)?;
+    let denom = obj.problem.weight_sum() * obj.problem.channels() as f64;
+    let (u, iterations) = if space.axes.is_empty() {
+        (Vec::new(), 0)
+    } else {
+        let settings = SearchSettings {
+            solver: config.solver,
+            scan_points: config.scan_points,
+            max_iters: config.max_iters,
+            precision: Precision::Basin,
+            polished: false,
+        };
+        let f = search(&obj, &space, &settings, &Trace::new(Instant::now(), denom))?;
+        (f.u, f.iterations)
+    };
+    let sse = obj.search_linear(&space.shapes(&u)).sse;
+    Ok(Score {
+        metric_rmse: (sse.max(0.0) / denom.max(f64::MIN_POSITIVE)).sqrt(),
+        evaluations: obj.evaluations.load(Ordering::Relaxed),
+        iterations,
+    })
 }
 
 /// One fit with the options fixed: set-up, search, polish, report.
