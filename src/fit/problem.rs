@@ -947,7 +947,9 @@ impl<'a, M: FitModel> Problem<'a, M> {
                             };
                             let (r0, floor) = (reference[c], self.floor);
                             // (one call per metric, each a constant there; a
-                            // metric that uses cos θi has the column)
+                            // metric that uses cos θi has the column, so the
+                            // last arm, cos θi = 1 for any metric, is only a
+                            // fallback)
                             let cos = self.cos_i.len() >= end;
                             crate::simd::wide(
                                 #[inline(always)]
@@ -961,15 +963,10 @@ impl<'a, M: FitModel> Problem<'a, M> {
                                     (Metric::Cosine, true) => {
                                         run_sums::<true>(&rows, b0, r0, Metric::Cosine, floor)
                                     }
-                                    (Metric::Cosine, false) => {
-                                        run_sums::<false>(&rows, b0, r0, Metric::Cosine, floor)
-                                    }
                                     (Metric::Log, true) => {
                                         run_sums::<true>(&rows, b0, r0, Metric::Log, floor)
                                     }
-                                    (Metric::Log, false) => {
-                                        run_sums::<false>(&rows, b0, r0, Metric::Log, floor)
-                                    }
+                                    (m, false) => run_sums::<false>(&rows, b0, r0, m, floor),
                                 },
                             )
                         })
