@@ -1237,11 +1237,7 @@ impl<M: FitModel> Steps<'_, '_, '_, M> {
                 }
                 return Step::Done { passes: extra };
             }
-            let mut xn = x.clone();
-            for (pi, &i) in set.iter().enumerate() {
-                let (lo, hi) = ps.bounds(i);
-                ps.set(&mut xn, i, (ps.get(x, i) + delta[pi]).clamp(lo, hi));
-            }
+            let Trial { xn, clamped, moved } = trial(ps, x, &set, &delta);
             if xn == *x {
                 return Step::Done { passes: extra };
             }
@@ -1251,14 +1247,6 @@ impl<M: FitModel> Steps<'_, '_, '_, M> {
             // without a verifying pass. (A long step with a tiny predicted
             // gain is not: a shape the data barely determine — ρs ≈ 0 — may
             // jump far.)
-            let clamped = set
-                .iter()
-                .enumerate()
-                .any(|(pi, &i)| ps.get(&xn, i) != ps.get(x, i) + delta[pi]);
-            let moved = set
-                .iter()
-                .map(|&i| (ps.get(&xn, i) - ps.get(x, i)).abs() / (ps.get(x, i).abs() + 1e-3))
-                .fold(0.0, f64::max);
             if pred < 1e-9 * acc.sse && !clamped && moved <= 1e-6 {
                 // where x's sums are the covariance pass's, a step that
                 // promises below 1e-12 (RMSE 5·10⁻¹³) is left untaken and
@@ -1282,13 +1270,7 @@ impl<M: FitModel> Steps<'_, '_, '_, M> {
                     active,
                     lambda: *lambda,
                 };
-                let cov = self.covariance
-                    && self.speculated_at.borrow().is_none()
-                    && promise.beyond_coefficients(self.metric, ps, x, pred) < SPECULATE * acc.sse;
-                if cov {
-                    *self.speculated_at.borrow_mut() = Some(xn.clone());
-                }
-                Some(accumulate_all(self.pr, self.metric, &xn, self.free, cov))
+                Some(self.verify(x, &xn, &promise, pred))
             };
             if let Some(an) = an.filter(|an| an.sse.is_finite() && an.sse <= acc.sse) {
                 let rel = (acc.sse - an.sse) / acc.sse.max(f64::MIN_POSITIVE);
@@ -1319,6 +1301,21 @@ impl<M: FitModel> Steps<'_, '_, '_, M> {
         Step::Done { passes: extra }
     }
 
+    /// The pass that verifies the step from `x` to `xn` (predicted gain
+    /// `pred`), made the covariance pass as well where the step promises
+    /// less than [`SPECULATE`] of the error beyond the coefficients' part
+    /// (once a polish).
+    fn verify(&self, x: &Solution, xn: &Solution, promise: &Promise<'_>, pred: f64) -> Acc {
+        let cov = self.covariance
+            && self.speculated_at.borrow().is_none()
+            && promise.beyond_coefficients(self.metric, &self.ps, x, pred)
+                < SPECULATE * promise.acc.sse;
+        if cov {
+            *self.speculated_at.borrow_mut() = Some(xn.clone());
+        }
+        accumulate_all(self.pr, self.metric, xn, self.free, cov)
+    }
+
     /// Whether the error on the screen rises from `x` (its error there kept
     /// in `at_x` once computed) to `xn` by more than [`SCREEN_RISE`] allows
     /// for a step that promises the share `gain`; false without a screen.
@@ -1340,6 +1337,33 @@ impl<M: FitModel> Steps<'_, '_, '_, M> {
         let after = sse(xn);
         !(after.is_finite() && after <= before * (1.0 + SCREEN_RISE + SCREEN_GAINS * gain))
     }
+}
+
+/// A trial point of [`Steps::step`]: x + δ on the parameters stepped.
+struct Trial {
+    xn: Solution,
+    /// Whether a bound clamped some parameter's step.
+    clamped: bool,
+    /// The largest move, relative to |x| + 10⁻³.
+    moved: f64,
+}
+
+/// x + `delta` on the parameters `set`, each clamped to its bounds.
+fn trial(ps: &Params<'_>, x: &Solution, set: &[usize], delta: &DVector<f64>) -> Trial {
+    let mut xn = x.clone();
+    for (pi, &i) in set.iter().enumerate() {
+        let (lo, hi) = ps.bounds(i);
+        ps.set(&mut xn, i, (ps.get(x, i) + delta[pi]).clamp(lo, hi));
+    }
+    let clamped = set
+        .iter()
+        .enumerate()
+        .any(|(pi, &i)| ps.get(&xn, i) != ps.get(x, i) + delta[pi]);
+    let moved = set
+        .iter()
+        .map(|&i| (ps.get(&xn, i) - ps.get(x, i)).abs() / (ps.get(x, i).abs() + 1e-3))
+        .fold(0.0, f64::max);
+    Trial { xn, clamped, moved }
 }
 
 /// The damping below which a step hardly differs from the undamped one:

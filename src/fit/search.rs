@@ -157,36 +157,21 @@ pub(crate) fn search<M: FitModel>(
     trace: &Trace,
 ) -> Result<Found> {
     let (points, steps) = grid(space, settings.scan_points);
-    let mut costs = Vec::with_capacity(points.len());
-    for u in &points {
-        let e = cost(obj, space, u);
-        trace.push(e);
-        costs.push(e);
-    }
+    let costs: Vec<f64> = points
+        .iter()
+        .map(|u| {
+            let e = cost(obj, space, u);
+            trace.push(e);
+            e
+        })
+        .collect();
     let mut iterations = points.len() as u64;
     // a subsampled scan may misplace the minimum by a cell: a wider bracket
     let reach = if obj.scan.is_some() { 2.0 } else { 1.0 };
     // The solver from each of the grid's best local minima: a narrow basin
     // (a sharp lobe) may sit a few cells from a broad one that the grid
     // rates better.
-    //
-    // In two or more coordinates on a whole table that a polish follows,
-    // Brent's line searches locate each start's minimum to its basin only,
-    // and the starts close enough to the best that their minimum may be
-    // lower (see [`BASIN_MARGIN`]) are named as contenders for the polish:
-    // its Gauss–Newton steps cross a narrow valley in a few passes where the
-    // coordinate cycles creep along it (glTF's roughness and metallic on a
-    // 20k-row table: 3 starts of ~210 evaluations each after a 121-point
-    // grid, 6 cycles of ~40 and still gaining). A search on a subsample
-    // locates its minima exactly: the polish of the whole table, whose
-    // passes cost the most, starts at the subsample's minimum (located to
-    // the basin first and then exactly, the cycles crept twice: Löw's ABC
-    // on the MERL table took 1351 search iterations against 966).
-    let staged = settings.precision == Precision::Exact
-        && settings.polished
-        && obj.scan.is_none()
-        && space.axes.len() > 1
-        && matches!(settings.solver, SolverKind::Brent | SolverKind::Linear);
+    let staged = is_staged(obj, space, settings);
     let first = SearchSettings {
         precision: if staged {
             Precision::Basin
@@ -195,7 +180,7 @@ pub(crate) fn search<M: FitModel>(
         },
         ..settings.clone()
     };
-    let mut found: Vec<(Vec<f64>, f64, bool)> = Vec::new();
+    let mut found: Vec<Local> = Vec::new();
     for start in local_minima(&points, &costs, &steps, STARTS) {
         let u0 = points[start].clone();
         let (u, iters, converged) = match settings.solver {
@@ -216,26 +201,11 @@ pub(crate) fn search<M: FitModel>(
         found.push((u, e, converged));
     }
     found.sort_by(|a, b| a.1.total_cmp(&b.1));
-    let mut contenders = 0;
-    if staged {
-        // the distinct basins (starts that ended in one are taken once)
-        // within the margin, best first
-        let best = found.first().map_or(f64::INFINITY, |f| f.1);
-        let mut close: Vec<(Vec<f64>, f64, bool)> = Vec::new();
-        let mut rest = Vec::new();
-        for f in found {
-            let seen = close
-                .iter()
-                .any(|c| within_cells(&c.0, &f.0, &steps, SAME_BASIN));
-            if f.1 <= best * (1.0 + BASIN_MARGIN) && !seen {
-                close.push(f);
-            } else {
-                rest.push(f);
-            }
-        }
-        contenders = close.len().saturating_sub(1);
-        found = close.into_iter().chain(rest).collect();
-    }
+    let (found, contenders) = if staged {
+        contenders_first(found, &steps)
+    } else {
+        (found, 0)
+    };
     let mut it = found.into_iter();
     let (u, _, converged) = it
         .next()
@@ -247,6 +217,58 @@ pub(crate) fn search<M: FitModel>(
         iterations,
         converged,
     })
+}
+
+/// One start's local minimum: its coordinates, its cost and whether the
+/// solver met its tolerance.
+type Local = (Vec<f64>, f64, bool);
+
+/// Whether the search locates its starts' minima to their basins only and
+/// names the contenders for the polish.
+///
+/// In two or more coordinates on a whole table that a polish follows,
+/// Brent's line searches locate each start's minimum to its basin only,
+/// and the starts close enough to the best that their minimum may be
+/// lower (see [`BASIN_MARGIN`]) are named as contenders for the polish:
+/// its Gauss–Newton steps cross a narrow valley in a few passes where the
+/// coordinate cycles creep along it (glTF's roughness and metallic on a
+/// 20k-row table: 3 starts of ~210 evaluations each after a 121-point
+/// grid, 6 cycles of ~40 and still gaining). A search on a subsample
+/// locates its minima exactly: the polish of the whole table, whose
+/// passes cost the most, starts at the subsample's minimum (located to
+/// the basin first and then exactly, the cycles crept twice: Löw's ABC
+/// on the MERL table took 1351 search iterations against 966).
+fn is_staged<M: FitModel>(
+    obj: &Objective<'_, M>,
+    space: &ShapeSpace,
+    settings: &SearchSettings,
+) -> bool {
+    settings.precision == Precision::Exact
+        && settings.polished
+        && obj.scan.is_none()
+        && space.axes.len() > 1
+        && matches!(settings.solver, SolverKind::Brent | SolverKind::Linear)
+}
+
+/// The distinct basins (starts that ended in one are taken once) within
+/// [`BASIN_MARGIN`] of the best, best first, then the other minima, and the
+/// number of those basins after the best (`found` sorted by cost).
+fn contenders_first(found: Vec<Local>, steps: &[f64]) -> (Vec<Local>, usize) {
+    let best = found.first().map_or(f64::INFINITY, |f| f.1);
+    let mut close: Vec<Local> = Vec::new();
+    let mut rest = Vec::new();
+    for f in found {
+        let seen = close
+            .iter()
+            .any(|c| within_cells(&c.0, &f.0, steps, SAME_BASIN));
+        if f.1 <= best * (1.0 + BASIN_MARGIN) && !seen {
+            close.push(f);
+        } else {
+            rest.push(f);
+        }
+    }
+    let contenders = close.len().saturating_sub(1);
+    (close.into_iter().chain(rest).collect(), contenders)
 }
 
 /// Starts of the local solver: at most this many of the grid's local minima.
