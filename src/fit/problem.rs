@@ -904,6 +904,8 @@ impl<'a, M: FitModel> Problem<'a, M> {
     /// See [`Tail`]: suffix sums over whole buckets, under the linear
     /// `metric`.
     fn tail_sums(&self, metric: Metric) -> Tail {
+        // (`log` keeps no tail: its residual depends on the model value)
+        debug_assert!(metric.is_linear());
         let nb = self.bucket_start.len();
         let nc = self.channels();
         let n = self.len();
@@ -946,10 +948,9 @@ impl<'a, M: FitModel> Problem<'a, M> {
                                 cos_i: self.cos_i.get(k..end).unwrap_or_default(),
                             };
                             let (r0, floor) = (reference[c], self.floor);
-                            // (one call per metric, each a constant there; a
-                            // metric that uses cos θi has the column, so the
-                            // last arm, cos θi = 1 for any metric, is only a
-                            // fallback)
+                            // (one call per linear metric, each a constant
+                            // there; cosine has the cos θi column, so the
+                            // last arm, cos θi = 1, is only a fallback)
                             let cos = self.cos_i.len() >= end;
                             crate::simd::wide(
                                 #[inline(always)]
@@ -963,10 +964,7 @@ impl<'a, M: FitModel> Problem<'a, M> {
                                     (Metric::Cosine, true) => {
                                         run_sums::<true>(&rows, b0, r0, Metric::Cosine, floor)
                                     }
-                                    (Metric::Log, true) => {
-                                        run_sums::<true>(&rows, b0, r0, Metric::Log, floor)
-                                    }
-                                    (m, false) => run_sums::<false>(&rows, b0, r0, m, floor),
+                                    (m, _) => run_sums::<false>(&rows, b0, r0, m, floor),
                                 },
                             )
                         })

@@ -383,8 +383,8 @@ struct Score {
 /// the score: located to its basin only ([`Precision::Basin`]: Brent's
 /// tolerance 10⁻³ on each coordinate, where the error departs from its
 /// minimum to second order), and with no polish after it (Phong's polish
-/// and covariance pass took 0.8 ms of each candidate's 3.4–4.5 ms on 25k
-/// rows). Under `log` the search is linearised, so the candidate is fitted
+/// and covariance pass took 0.8 ms of each candidate's 3.4–4.5 ms of
+/// search and polish on 25k rows). Under `log` the search is linearised, so the candidate is fitted
 /// in full and its polished error scores it.
 fn screen_score<M: FitModel + Into<Material>>(
     sub: &SampleSet,
@@ -399,20 +399,12 @@ fn screen_score<M: FitModel + Into<Material>>(
             iterations: r.iterations,
         });
     }
-    let problem = Problem::<M>::new(sub, config.metric, opts, config.lobes);
-    let space = shape_space::<M>(config, problem.lobes)?;
-    let obj = objective(problem, &space, config)?;
+    let (obj, space) = set_up::<M>(sub, config, opts)?;
     let denom = obj.problem.weight_sum() * obj.problem.channels() as f64;
     let (u, iterations) = if space.axes.is_empty() {
         (Vec::new(), 0)
     } else {
-        let settings = SearchSettings {
-            solver: config.solver,
-            scan_points: config.scan_points,
-            max_iters: config.max_iters,
-            precision: Precision::Basin,
-            polished: false,
-        };
+        let settings = search_settings(config, Precision::Basin, false);
         let f = search(&obj, &space, &settings, &Trace::new(Instant::now(), denom))?;
         (f.u, f.iterations)
     };
@@ -424,6 +416,29 @@ fn screen_score<M: FitModel + Into<Material>>(
     })
 }
 
+/// The problem of `samples` for a model with `opts`, its shape space and
+/// the objective on it (with its subsamples).
+fn set_up<'a, M: FitModel>(
+    samples: &'a SampleSet,
+    config: &FitConfig,
+    opts: M::Options,
+) -> Result<(Objective<'a, M>, ShapeSpace)> {
+    let problem = Problem::<M>::new(samples, config.metric, opts, config.lobes);
+    let space = shape_space::<M>(config, problem.lobes)?;
+    Ok((objective(problem, &space, config)?, space))
+}
+
+/// The search's settings from the configuration, to `precision`.
+fn search_settings(config: &FitConfig, precision: Precision, polished: bool) -> SearchSettings {
+    SearchSettings {
+        solver: config.solver,
+        scan_points: config.scan_points,
+        max_iters: config.max_iters,
+        precision,
+        polished,
+    }
+}
+
 /// One fit with the options fixed: set-up, search, polish, report.
 fn fit_options<'a, M: FitModel + Into<Material>>(
     samples: &'a SampleSet,
@@ -432,20 +447,12 @@ fn fit_options<'a, M: FitModel + Into<Material>>(
     start: Instant,
     notes: Vec<String>,
 ) -> Result<(FitReport, Vec<Vec<f64>>, Spent<'a>)> {
-    let problem = Problem::<M>::new(samples, config.metric, opts, config.lobes);
-    let space = shape_space::<M>(config, problem.lobes)?;
-    let obj = objective(problem, &space, config)?;
+    let (obj, space) = set_up::<M>(samples, config, opts)?;
     let trace = Trace::new(
         start,
         obj.problem.weight_sum() * obj.problem.channels() as f64,
     );
-    let settings = SearchSettings {
-        solver: config.solver,
-        scan_points: config.scan_points,
-        max_iters: config.max_iters,
-        precision: Precision::Exact,
-        polished: config.polish_iters > 0,
-    };
+    let settings = search_settings(config, Precision::Exact, config.polish_iters > 0);
     let free = Free {
         rho_d: obj.rho_d.iter().map(Option::is_none).collect(),
         rho_s: (0..obj.problem.lobes)
