@@ -16,6 +16,11 @@
 // The crate denies `unsafe`; this module's one block is the exception.
 #![allow(unsafe_code)]
 
+/// Independent f64 lanes of the hot loops' sums: one AVX2 register (two
+/// SSE2 ones), so that a loop over the lanes of a group of rows becomes
+/// one vector operation per sum.
+pub(crate) const LANES: usize = 4;
+
 /// Runs `f`, compiled with AVX2 where the CPU supports it. `f` must be
 /// marked `#[inline(always)]` (or be small enough to inline) for its body
 /// to be compiled with the wider instructions.

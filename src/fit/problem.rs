@@ -18,6 +18,7 @@ use super::linear::Gram;
 use super::metric::Metric;
 use crate::bases::FitModel;
 use crate::geometry::INV_PI;
+use crate::simd::LANES;
 use crate::SampleSet;
 
 /// Samples per work item of the parallel accumulation.
@@ -158,9 +159,6 @@ impl CovTail {
         self.y_hi = self.y_hi.max(o.y_hi);
     }
 }
-
-/// Lanes of independent sums in [`RunLanes`].
-const LANES: usize = 4;
 
 /// The sums of one channel over a run of rows with one diffuse basis b0
 /// for [`Tail`] (`t`) and [`CovTail`] (the rest), in [`LANES`] lanes of
@@ -906,75 +904,13 @@ impl<'a, M: FitModel> Problem<'a, M> {
     fn tail_sums(&self, metric: Metric) -> Tail {
         // (`log` keeps no tail: its residual depends on the model value)
         debug_assert!(metric.is_linear());
-        let nb = self.bucket_start.len();
-        let nc = self.channels();
-        let n = self.len();
-        let reference: Vec<f64> = (0..nc)
-            .map(|c| {
-                let (w, y) = (self.weights(c), &self.y[c]);
-                let [bb, by] = self.sums(n - n / 4..n, |k| {
-                    let (b0, wb) = (self.b0(k), w[k] * self.b0(k));
-                    [wb * b0, wb * y[k]]
-                });
-                if bb > 0.0 && (by / bb).is_finite() {
-                    by / bb
-                } else {
-                    0.0
-                }
-            })
-            .collect();
+        let (nb, nc, n) = (self.bucket_start.len(), self.channels(), self.len());
+        let reference = self.tail_reference();
         // one parallel pass over chunks of rows for every channel, each
         // chunk's sums per bucket it overlaps (instead of a pass per channel
         // and bucket, most of them tiny; 5 ms on a 1M-row RGB table)
         let per_chunk = crate::par::map_each(n.div_ceil(CHUNK), |i| {
-            let (lo, hi) = (i * CHUNK, ((i + 1) * CHUNK).min(n));
-            // the bucket of row lo (the last whose start is ≤ lo; the first
-            // start is 0)
-            let mut b = self.bucket_start.partition_point(|&s| s <= lo) - 1;
-            let mut out = Vec::new();
-            let mut k = lo;
-            while k < hi {
-                let end = self.bucket_start[b + 1].min(hi);
-                if end > k {
-                    // (a bucket lies on one side of the horizon: b0 is one
-                    // value over the run)
-                    let b0 = self.b0(k);
-                    let part: Vec<([f64; 3], CovTail)> = (0..nc)
-                        .map(|c| {
-                            let rows = RunRows {
-                                om: &self.weights(c)[k..end],
-                                wt: &self.wt[k..end],
-                                y: &self.y[c][k..end],
-                                cos_i: self.cos_i.get(k..end).unwrap_or_default(),
-                            };
-                            let (r0, floor) = (reference[c], self.floor);
-                            // (one call per linear metric, each a constant
-                            // there; cosine has the cos θi column, so the
-                            // last arm, cos θi = 1, is only a fallback)
-                            let cos = self.cos_i.len() >= end;
-                            crate::simd::wide(
-                                #[inline(always)]
-                                || match (metric, cos) {
-                                    (Metric::L2, _) => {
-                                        run_sums::<false>(&rows, b0, r0, Metric::L2, floor)
-                                    }
-                                    (Metric::Relative, _) => {
-                                        run_sums::<false>(&rows, b0, r0, Metric::Relative, floor)
-                                    }
-                                    (Metric::Cosine, true) => {
-                                        run_sums::<true>(&rows, b0, r0, Metric::Cosine, floor)
-                                    }
-                                    (m, _) => run_sums::<false>(&rows, b0, r0, m, floor),
-                                },
-                            )
-                        })
-                        .collect();
-                    out.push((b, part));
-                    k = end;
-                }
-                b += 1;
-            }
-            out
+            self.chunk_tail(i * CHUNK..((i + 1) * CHUNK).min(n), metric, &reference)
         });
         let mut sums = vec![vec![[0.0f64; 3]; nc]; nb];
         let mut cov = vec![vec![CovTail::default(); nc]; nb];
@@ -1004,6 +940,86 @@ impl<'a, M: FitModel> Problem<'a, M> {
             cov,
             below,
         }
+    }
+
+    /// The tail's reference diffuse r₀ per channel: the diffuse fit
+    /// Σ w b0 y / Σ w b0² of the last quarter of the rows (0 where that is
+    /// not a number).
+    fn tail_reference(&self) -> Vec<f64> {
+        let n = self.len();
+        (0..self.channels())
+            .map(|c| {
+                let (w, y) = (self.weights(c), &self.y[c]);
+                let [bb, by] = self.sums(n - n / 4..n, |k| {
+                    let (b0, wb) = (self.b0(k), w[k] * self.b0(k));
+                    [wb * b0, wb * y[k]]
+                });
+                if bb > 0.0 && (by / bb).is_finite() {
+                    by / bb
+                } else {
+                    0.0
+                }
+            })
+            .collect()
+    }
+
+    /// The tail's sums of rows `lo..hi` (one chunk) per bucket they
+    /// overlap and channel.
+    fn chunk_tail(
+        &self,
+        std::ops::Range { start: lo, end: hi }: std::ops::Range<usize>,
+        metric: Metric,
+        reference: &[f64],
+    ) -> Vec<(usize, Vec<([f64; 3], CovTail)>)> {
+        // the bucket of row lo (the last whose start is ≤ lo; the first
+        // start is 0)
+        let mut b = self.bucket_start.partition_point(|&s| s <= lo) - 1;
+        let mut out = Vec::new();
+        let mut k = lo;
+        while k < hi {
+            let end = self.bucket_start[b + 1].min(hi);
+            if end > k {
+                let part = (0..self.channels())
+                    .map(|c| self.run_tail(c, k..end, metric, reference[c]))
+                    .collect();
+                out.push((b, part));
+                k = end;
+            }
+            b += 1;
+        }
+        out
+    }
+
+    /// The tail's sums of channel `c` over `rows`, a run within one bucket
+    /// (so on one side of the horizon: one b0 over the run), reference
+    /// diffuse `r0`.
+    fn run_tail(
+        &self,
+        c: usize,
+        rows: std::ops::Range<usize>,
+        metric: Metric,
+        r0: f64,
+    ) -> ([f64; 3], CovTail) {
+        let (b0, floor) = (self.b0(rows.start), self.floor);
+        let cos = self.cos_i.len() >= rows.end;
+        let rows = RunRows {
+            om: &self.weights(c)[rows.clone()],
+            wt: &self.wt[rows.clone()],
+            y: &self.y[c][rows.clone()],
+            cos_i: self.cos_i.get(rows).unwrap_or_default(),
+        };
+        // (one call per linear metric, each a constant there; cosine has
+        // the cos θi column, so the last arm, cos θi = 1, is only a
+        // fallback)
+        crate::simd::wide(
+            #[inline(always)]
+            || match (metric, cos) {
+                (Metric::L2, _) => run_sums::<false>(&rows, b0, r0, Metric::L2, floor),
+                (Metric::Relative, _) => run_sums::<false>(&rows, b0, r0, Metric::Relative, floor),
+                (Metric::Cosine, true) => run_sums::<true>(&rows, b0, r0, Metric::Cosine, floor),
+                (m, _) => run_sums::<false>(&rows, b0, r0, m, floor),
+            },
+        )
     }
 
     /// The lobe parts of lobe `prepared` over samples `range` into `a`, `b`
