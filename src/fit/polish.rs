@@ -22,6 +22,7 @@ use super::objective::ShapeSpace;
 use super::problem::{Largest, Problem, Solution, TailView, MAX_LOBES, MAX_SHAPES};
 use crate::bases::FitModel;
 use crate::geometry::INV_PI;
+use crate::simd::LANES;
 use nalgebra::{DMatrix, DVector};
 use std::cell::{Cell, RefCell};
 
@@ -212,8 +213,6 @@ fn assemble_acc<const QN: usize>(
 
 /// Rows per stage of [`accumulate_lanes`].
 const STAGE: usize = 256;
-/// Independent accumulation lanes of [`accumulate_lanes`].
-const LANES: usize = 4;
 
 /// The sums of one pass over samples `range` (with the covariance pass's
 /// when `COV`), with the block size `QN` ≥ the number of non-zeros,
@@ -1150,10 +1149,42 @@ impl Secant {
         }
     }
 
-    fn drop_for_good(&mut self) {
+    /// Whether the correction is in use (not dropped, and not 0 yet).
+    fn in_use(&self) -> bool {
+        self.s.iter().any(|&e| e != 0.0)
+    }
+
+    /// Drops the correction for the rest of the polish where it is in use;
+    /// whether it was (the step is then retried without it).
+    fn drop_if_used(&mut self) -> bool {
+        if !self.in_use() {
+            return false;
+        }
         self.s.fill(0.0);
         self.dropped = true;
+        true
     }
+}
+
+/// Nielsen's damping update after an accepted step whose gain was `ratio`
+/// times the predicted one: a step the model predicted well (ratio near 1)
+/// lowers the damping threefold, a poorer one less.
+fn lowered_damping(lambda: f64, ratio: f64) -> f64 {
+    let lower = (1.0 - (2.0 * ratio - 1.0).powi(3)).max(1.0 / 3.0);
+    (lambda * lower).max(1e-12)
+}
+
+/// Takes the step to `xn`, deep in the quadratic regime (see
+/// [`Steps::step`]), without a verifying pass: the error falls by the
+/// predicted gain `pred`. Where the sums at `x` are the covariance pass's,
+/// a step that promises below 10⁻¹² of the error (RMSE 5·10⁻¹³) is left
+/// untaken and those sums serve as the final pass.
+fn take_unverified(x: &mut Solution, sums: &mut Acc, xn: Solution, pred: f64) {
+    if sums.cov.is_some() && pred < 1e-12 * sums.sse {
+        return;
+    }
+    *x = xn;
+    sums.sse -= pred;
 }
 
 /// A long trial step is rejected on the screen (see [`Run::screen`]) when
@@ -1206,33 +1237,26 @@ impl<M: FitModel> Steps<'_, '_, '_, M> {
     ) -> Step {
         let ps = &self.ps;
         let mut extra = 0;
-        let mut corrected = secant.s.iter().any(|&e| e != 0.0);
         // the screen's error at x, once a long trial needs it
         let mut screened_at: Option<f64> = None;
         while *lambda <= LAMBDA_MAX {
             let acc = &*sums;
-            let hessian = if corrected {
+            let hessian = if secant.in_use() {
                 &acc.jtj + &secant.s
             } else {
                 acc.jtj.clone()
             };
             let Some((set, delta)) = bounded_delta(&hessian, acc, ps, x, active, *lambda) else {
-                if corrected {
-                    corrected = false;
-                    secant.drop_for_good();
-                } else {
+                if !secant.drop_if_used() {
                     *lambda *= 100.0;
                 }
                 continue;
             };
             // below 1e-15 of the error the fixed point is reached to working
-            // precision
+            // precision (a correction that predicts no gain is not trusted)
             let pred = predicted_gain(&acc.jtr, &hessian, &set, &delta);
             if pred.is_nan() || pred <= 1e-15 * acc.sse {
-                if corrected {
-                    // a correction that predicts no gain is not trusted
-                    corrected = false;
-                    secant.drop_for_good();
+                if secant.drop_if_used() {
                     continue;
                 }
                 return Step::Done { passes: extra };
@@ -1248,14 +1272,7 @@ impl<M: FitModel> Steps<'_, '_, '_, M> {
             // gain is not: a shape the data barely determine — ρs ≈ 0 — may
             // jump far.)
             if pred < 1e-9 * acc.sse && !clamped && moved <= 1e-6 {
-                // where x's sums are the covariance pass's, a step that
-                // promises below 1e-12 (RMSE 5·10⁻¹³) is left untaken and
-                // those sums serve as the final pass
-                if sums.cov.is_some() && pred < 1e-12 * acc.sse {
-                    return Step::Done { passes: extra };
-                }
-                *x = xn;
-                sums.sse -= pred;
+                take_unverified(x, sums, xn, pred);
                 return Step::Done { passes: extra };
             }
             let rejected_on_screen = moved > SCREEN_MOVE
@@ -1274,12 +1291,7 @@ impl<M: FitModel> Steps<'_, '_, '_, M> {
             };
             if let Some(an) = an.filter(|an| an.sse.is_finite() && an.sse <= acc.sse) {
                 let rel = (acc.sse - an.sse) / acc.sse.max(f64::MIN_POSITIVE);
-                // Nielsen's update: a step the model predicted well (gain
-                // ratio near 1) lowers the damping threefold, a poorer one
-                // less
-                let ratio = (acc.sse - an.sse) / pred;
-                let lower = (1.0 - (2.0 * ratio - 1.0).powi(3)).max(1.0 / 3.0);
-                *lambda = (*lambda * lower).max(1e-12);
+                *lambda = lowered_damping(*lambda, (acc.sse - an.sse) / pred);
                 *x = xn;
                 *sums = an;
                 return if rel > 1e-12 && moved > 1e-11 {
@@ -1288,11 +1300,9 @@ impl<M: FitModel> Steps<'_, '_, '_, M> {
                     Step::Done { passes: extra - 1 }
                 };
             }
-            if corrected {
-                // the corrected model overshot: retry on JᵀWJ at this damping
-                corrected = false;
-                secant.drop_for_good();
-            } else {
+            // a corrected model that overshot is retried on JᵀWJ at this
+            // damping
+            if !secant.drop_if_used() {
                 *lambda = (*lambda * 10.0).max(damping_scale(&hessian, acc, &set));
             }
         }
