@@ -130,12 +130,35 @@ struct Columns {
     channels: Channels,
 }
 
+/// Interprets the value of the VARS header line `line`: the column names,
+/// their cell kinds, the angle columns and the value layout.
 fn parse_vars(value: &str, line: usize, path: &Path) -> Result<Columns> {
-    let names: Vec<String> = if value.contains(',') {
+    let names = split_vars(value);
+    let (vars, kinds) = classify_vars(&names, line, path)?;
+    let angles = angle_columns(&vars, line, path)?;
+    let (values, channels) = value_columns(&vars, line, path)?;
+    Ok(Columns {
+        names,
+        kinds,
+        angles,
+        values,
+        channels,
+    })
+}
+
+/// The column names of a VARS value: split at commas (each name trimmed) when
+/// it holds one, else at whitespace.
+fn split_vars(value: &str) -> Vec<String> {
+    if value.contains(',') {
         value.split(',').map(|s| s.trim().to_string()).collect()
     } else {
         value.split_whitespace().map(str::to_string).collect()
-    };
+    }
+}
+
+/// The role and cell kind of each VARS name, in column order; an error for
+/// the first name that is empty, unknown or a repeat of an earlier role.
+fn classify_vars(names: &[String], line: usize, path: &Path) -> Result<(Vec<Var>, Vec<Kind>)> {
     let mut vars = Vec::with_capacity(names.len());
     let mut kinds = Vec::with_capacity(names.len());
     for (idx, name) in names.iter().enumerate() {
@@ -174,6 +197,12 @@ fn parse_vars(value: &str, line: usize, path: &Path) -> Result<Columns> {
         });
         vars.push(var);
     }
+    Ok((vars, kinds))
+}
+
+/// The column indices of θi, φi, θs, φs; an error naming the first of them
+/// that VARS lacks.
+fn angle_columns(vars: &[Var], line: usize, path: &Path) -> Result<[usize; 4]> {
     let mut angles = [0; 4];
     for (slot, (want, label)) in [
         (Var::ThetaI, "theta_i"),
@@ -189,6 +218,12 @@ fn parse_vars(value: &str, line: usize, path: &Path) -> Result<Columns> {
             .position(|&v| v == want)
             .ok_or_else(|| line_error(path, line, Some(label), format!("VARS lacks `{label}`")))?;
     }
+    Ok(angles)
+}
+
+/// The value columns (in channel order) and their channels: VARS must use
+/// exactly one layout, wavelength columns, a single brdf column or r/g/b.
+fn value_columns(vars: &[Var], line: usize, path: &Path) -> Result<(Vec<usize>, Channels)> {
     let spectral: Vec<(usize, f64)> = vars
         .iter()
         .enumerate()
@@ -220,43 +255,52 @@ fn parse_vars(value: &str, line: usize, path: &Path) -> Result<Columns> {
             "VARS mixes value layouts (wavelength columns, a single brdf column, r/g/b): use one",
         ));
     }
-    let (values, channels) = if !spectral.is_empty() {
-        let l: Vec<f64> = spectral.iter().map(|&(_, l)| l).collect();
-        if !strictly_increasing(&l) {
-            return Err(line_error(
+    if !spectral.is_empty() {
+        spectral_columns(&spectral, line, path)
+    } else if !mono.is_empty() {
+        Ok((mono, Channels::Mono))
+    } else {
+        rgb_columns(&rgb, line, path)
+    }
+}
+
+/// The wavelength columns `(column index, λ)` as value columns and
+/// [`Channels::Spectral`]; an error unless λ is strictly increasing.
+fn spectral_columns(
+    spectral: &[(usize, f64)],
+    line: usize,
+    path: &Path,
+) -> Result<(Vec<usize>, Channels)> {
+    let l: Vec<f64> = spectral.iter().map(|&(_, l)| l).collect();
+    if !strictly_increasing(&l) {
+        return Err(line_error(
+            path,
+            line,
+            None,
+            "the wavelength columns of VARS must be strictly increasing",
+        ));
+    }
+    Ok((
+        spectral.iter().map(|&(i, _)| i).collect(),
+        Channels::Spectral(l),
+    ))
+}
+
+/// The r, g, b columns (each `None` when VARS lacks it) as value columns and
+/// [`Channels::Rgb`]; an error naming the first one missing.
+fn rgb_columns(rgb: &[Option<usize>], line: usize, path: &Path) -> Result<(Vec<usize>, Channels)> {
+    let mut idx = Vec::with_capacity(3);
+    for (c, name) in rgb.iter().zip(["r", "g", "b"]) {
+        idx.push(c.ok_or_else(|| {
+            line_error(
                 path,
                 line,
-                None,
-                "the wavelength columns of VARS must be strictly increasing",
-            ));
-        }
-        (
-            spectral.iter().map(|&(i, _)| i).collect(),
-            Channels::Spectral(l),
-        )
-    } else if !mono.is_empty() {
-        (mono, Channels::Mono)
-    } else {
-        let mut idx = Vec::with_capacity(3);
-        for (c, name) in rgb.iter().zip(["r", "g", "b"]) {
-            idx.push(c.ok_or_else(|| {
-                line_error(
-                    path,
-                    line,
-                    Some(name),
-                    format!("VARS lacks `{name}` (RGB needs r, g, b)"),
-                )
-            })?);
-        }
-        (idx, Channels::Rgb)
-    };
-    Ok(Columns {
-        names,
-        kinds,
-        angles,
-        values,
-        channels,
-    })
+                Some(name),
+                format!("VARS lacks `{name}` (RGB needs r, g, b)"),
+            )
+        })?);
+    }
+    Ok((idx, Channels::Rgb))
 }
 
 /// True when a (trimmed, non-empty) line starts a data row.
@@ -285,12 +329,7 @@ fn is_data(t: &str) -> bool {
 /// [`Error::Parse`] as listed in the module docs.
 pub fn parse(bytes: &[u8], path: &Path) -> Result<AstmFile> {
     let text = as_utf8(bytes, path)?;
-    let mut header: Vec<(String, String)> = Vec::new();
-    let mut cols: Option<Columns> = None;
-    let mut num_points: Option<(usize, usize)> = None; // (value, line)
-    let mut data: Vec<Vec<f64>> = Vec::new();
-    let mut rows = 0usize;
-    let mut in_data = false;
+    let mut p = Parser::new(path);
     let mut last_line = 0;
     for (idx, raw) in text.split('\n').enumerate() {
         let line_no = idx + 1;
@@ -299,118 +338,194 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<AstmFile> {
         if t.is_empty() {
             continue;
         }
-        if !in_data && !is_data(t) {
-            let (key, value) = match t.find(|c: char| c.is_whitespace()) {
-                Some(p) => (&t[..p], t[p..].trim()),
-                None => (t, ""),
-            };
-            let ok_key = key.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_');
-            if !ok_key {
-                return Err(line_error(
-                    path,
-                    line_no,
-                    None,
-                    format!(
-                        "expected a `KEY value` header line or a data row, found `{}`",
-                        quote(t)
-                    ),
-                ));
-            }
-            if key.eq_ignore_ascii_case("VARS") {
-                if cols.is_some() {
-                    return Err(line_error(
-                        path,
-                        line_no,
-                        Some("VARS"),
-                        "a second VARS line",
-                    ));
-                }
-                cols = Some(parse_vars(value, line_no, path)?);
-            } else if key.eq_ignore_ascii_case("NUM_POINTS") {
-                if num_points.is_some() {
-                    return Err(line_error(
-                        path,
-                        line_no,
-                        Some("NUM_POINTS"),
-                        "a second NUM_POINTS line",
-                    ));
-                }
-                let n = value.parse::<usize>().map_err(|_| {
-                    line_error(
-                        path,
-                        line_no,
-                        Some("NUM_POINTS"),
-                        format!("NUM_POINTS `{}` is not a whole number ≥ 0", quote(value)),
-                    )
-                })?;
-                num_points = Some((n, line_no));
-            }
-            header.push((key.to_string(), value.to_string()));
-            continue;
+        if !p.in_data && !is_data(t) {
+            p.header_line(t, line_no)?;
+        } else {
+            p.data_row(t, line_no)?;
         }
-        let Some(c) = cols.as_ref() else {
+    }
+    p.finish(text, last_line)
+}
+
+/// The state of [`parse`] while it walks the lines of a file.
+struct Parser<'a> {
+    /// The input's name, for errors.
+    path: &'a Path,
+    /// Every header line so far, in file order.
+    header: Vec<(String, String)>,
+    /// The interpreted VARS line, once seen.
+    cols: Option<Columns>,
+    /// `NUM_POINTS`, once seen.
+    num_points: Option<(usize, usize)>, // (value, line)
+    /// The cells so far, one vector per VARS column (set up at the first row).
+    data: Vec<Vec<f64>>,
+    /// The number of data rows so far.
+    rows: usize,
+    /// True from the first data row on: every later non-blank line is a row.
+    in_data: bool,
+}
+
+impl<'a> Parser<'a> {
+    /// The state before the first line of `path`.
+    fn new(path: &'a Path) -> Self {
+        Parser {
+            path,
+            header: Vec::new(),
+            cols: None,
+            num_points: None,
+            data: Vec::new(),
+            rows: 0,
+            in_data: false,
+        }
+    }
+
+    /// Reads the (trimmed, non-empty) header line `t` at line `line_no`:
+    /// `KEY value`, with VARS and NUM_POINTS interpreted and every key kept.
+    fn header_line(&mut self, t: &str, line_no: usize) -> Result<()> {
+        let (key, value) = match t.find(|c: char| c.is_whitespace()) {
+            Some(p) => (&t[..p], t[p..].trim()),
+            None => (t, ""),
+        };
+        let ok_key = key.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_');
+        if !ok_key {
             return Err(line_error(
-                path,
+                self.path,
+                line_no,
+                None,
+                format!(
+                    "expected a `KEY value` header line or a data row, found `{}`",
+                    quote(t)
+                ),
+            ));
+        }
+        if key.eq_ignore_ascii_case("VARS") {
+            self.vars_line(value, line_no)?;
+        } else if key.eq_ignore_ascii_case("NUM_POINTS") {
+            self.num_points_line(value, line_no)?;
+        }
+        self.header.push((key.to_string(), value.to_string()));
+        Ok(())
+    }
+
+    /// Interprets the value of the VARS line `line_no`; an error if there was
+    /// one before.
+    fn vars_line(&mut self, value: &str, line_no: usize) -> Result<()> {
+        if self.cols.is_some() {
+            return Err(line_error(
+                self.path,
+                line_no,
+                Some("VARS"),
+                "a second VARS line",
+            ));
+        }
+        self.cols = Some(parse_vars(value, line_no, self.path)?);
+        Ok(())
+    }
+
+    /// Interprets the value of the NUM_POINTS line `line_no`: a whole number
+    /// ≥ 0; an error if there was one before.
+    fn num_points_line(&mut self, value: &str, line_no: usize) -> Result<()> {
+        if self.num_points.is_some() {
+            return Err(line_error(
+                self.path,
+                line_no,
+                Some("NUM_POINTS"),
+                "a second NUM_POINTS line",
+            ));
+        }
+        let n = value.parse::<usize>().map_err(|_| {
+            line_error(
+                self.path,
+                line_no,
+                Some("NUM_POINTS"),
+                format!("NUM_POINTS `{}` is not a whole number ≥ 0", quote(value)),
+            )
+        })?;
+        self.num_points = Some((n, line_no));
+        Ok(())
+    }
+
+    /// Reads the (trimmed, non-empty) data row `t` at line `line_no`; an error
+    /// before the VARS line or past NUM_POINTS rows.
+    fn data_row(&mut self, t: &str, line_no: usize) -> Result<()> {
+        let Some(c) = self.cols.as_ref() else {
+            return Err(line_error(
+                self.path,
                 line_no,
                 None,
                 "a data row before the VARS line",
             ));
         };
-        if !in_data {
-            in_data = true;
-            data = vec![Vec::new(); c.names.len()];
+        if !self.in_data {
+            self.in_data = true;
+            self.data = vec![Vec::new(); c.names.len()];
         }
-        if let Some((n, _)) = num_points {
-            if rows == n {
+        if let Some((n, _)) = self.num_points {
+            if self.rows == n {
                 return Err(line_error(
-                    path,
+                    self.path,
                     line_no,
                     None,
                     format!("more data rows than NUM_POINTS {n}"),
                 ));
             }
         }
-        parse_row(t, c, &mut data, line_no, path)?;
-        rows += 1;
+        parse_row(t, c, &mut self.data, line_no, self.path)?;
+        self.rows += 1;
+        Ok(())
     }
-    let Some(c) = cols else {
-        return Err(line_error(
+
+    /// The file once all lines (the last one `last_line`) of `text` are read:
+    /// an error without a VARS line, with fewer rows than NUM_POINTS or none.
+    fn finish(self, text: &str, last_line: usize) -> Result<AstmFile> {
+        let Parser {
             path,
-            last_line.max(1),
-            None,
-            if text.trim().is_empty() {
-                "empty file: expected an ASTM E1392 header with a VARS line"
-            } else {
-                "no VARS line: an ASTM E1392 file names its columns with `VARS …`"
-            },
-        ));
-    };
-    if let Some((n, nl)) = num_points {
-        if rows < n {
+            header,
+            cols,
+            num_points,
+            mut data,
+            rows,
+            ..
+        } = self;
+        let Some(c) = cols else {
             return Err(line_error(
                 path,
-                last_line,
+                last_line.max(1),
                 None,
-                format!(
-                    "the file ends after {rows} data row{} but NUM_POINTS (line {nl}) says {n}",
-                    if rows == 1 { "" } else { "s" }
-                ),
+                if text.trim().is_empty() {
+                    "empty file: expected an ASTM E1392 header with a VARS line"
+                } else {
+                    "no VARS line: an ASTM E1392 file names its columns with `VARS …`"
+                },
             ));
+        };
+        if let Some((n, nl)) = num_points {
+            if rows < n {
+                return Err(line_error(
+                    path,
+                    last_line,
+                    None,
+                    format!(
+                        "the file ends after {rows} data row{} but NUM_POINTS (line {nl}) says {n}",
+                        if rows == 1 { "" } else { "s" }
+                    ),
+                ));
+            }
         }
+        if rows == 0 {
+            return Err(line_error(path, last_line, None, "no data rows"));
+        }
+        let mut take = |i: usize| std::mem::take(&mut data[i]);
+        let [a, b, cc, d] = c.angles;
+        let (ti, pi, ts, ps) = (take(a), take(b), take(cc), take(d));
+        let values: Vec<Vec<f64>> = c.values.iter().map(|&i| take(i)).collect();
+        let samples = SampleSet::new(ti, pi, ts, ps, c.channels, values, None)?;
+        Ok(AstmFile {
+            header,
+            vars: c.names,
+            samples,
+        })
     }
-    if rows == 0 {
-        return Err(line_error(path, last_line, None, "no data rows"));
-    }
-    let mut take = |i: usize| std::mem::take(&mut data[i]);
-    let [a, b, cc, d] = c.angles;
-    let (ti, pi, ts, ps) = (take(a), take(b), take(cc), take(d));
-    let values: Vec<Vec<f64>> = c.values.iter().map(|&i| take(i)).collect();
-    let samples = SampleSet::new(ti, pi, ts, ps, c.channels, values, None)?;
-    Ok(AstmFile {
-        header,
-        vars: c.names,
-        samples,
-    })
 }
 
 fn parse_row(t: &str, c: &Columns, data: &mut [Vec<f64>], line: usize, path: &Path) -> Result<()> {

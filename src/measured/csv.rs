@@ -95,7 +95,18 @@ impl Header {
     }
 }
 
+/// Parses the header row `line` (line `hline` of the file): the columns and
+/// their roles, with all four angles and exactly one value layout.
 fn parse_header(line: &str, hline: usize, path: &Path) -> Result<Header> {
+    let h = header_columns(line, hline, path)?;
+    check_angle_columns(&h, hline, path)?;
+    check_value_columns(&h, hline, path)?;
+    Ok(h)
+}
+
+/// The columns of the header row `line`, in order; an error for the first
+/// name that is empty, unknown, or a role already named.
+fn header_columns(line: &str, hline: usize, path: &Path) -> Result<Header> {
     let mut h = Header {
         names: Vec::new(),
         roles: Vec::new(),
@@ -130,17 +141,26 @@ fn parse_header(line: &str, hline: usize, path: &Path) -> Result<Header> {
             };
             return Err(line_error(path, hline, Some(name), reason));
         }
-        let kind = match role {
-            Role::ThetaI | Role::ThetaV => Kind::Theta { deg },
-            Role::PhiI | Role::PhiV => Kind::Phi { deg },
-            Role::Value | Role::R | Role::G | Role::B => Kind::Value,
-            Role::Lambda => Kind::Lambda,
-            Role::Weight => Kind::Weight,
-        };
         h.names.push(name.to_string());
         h.roles.push(role);
-        h.kinds.push(kind);
+        h.kinds.push(cell_kind(role, deg));
     }
+    Ok(h)
+}
+
+/// The cell kind of a column of role `role` (in degrees when `deg`).
+fn cell_kind(role: Role, deg: bool) -> Kind {
+    match role {
+        Role::ThetaI | Role::ThetaV => Kind::Theta { deg },
+        Role::PhiI | Role::PhiV => Kind::Phi { deg },
+        Role::Value | Role::R | Role::G | Role::B => Kind::Value,
+        Role::Lambda => Kind::Lambda,
+        Role::Weight => Kind::Weight,
+    }
+}
+
+/// An error naming the first of θi, φi, θv, φv that the header lacks.
+fn check_angle_columns(h: &Header, hline: usize, path: &Path) -> Result<()> {
     for (role, name) in [
         (Role::ThetaI, "theta_i"),
         (Role::PhiI, "phi_i"),
@@ -156,6 +176,12 @@ fn parse_header(line: &str, hline: usize, path: &Path) -> Result<Header> {
             ));
         }
     }
+    Ok(())
+}
+
+/// An error unless the header has exactly one value layout: `value` (with
+/// an optional `lambda_nm`) or all of r, g, b (without `lambda_nm`).
+fn check_value_columns(h: &Header, hline: usize, path: &Path) -> Result<()> {
     let value = h.col(Role::Value).is_some();
     let rgb = [Role::R, Role::G, Role::B].map(|r| h.col(r).is_some());
     if value && rgb.iter().any(|&x| x) {
@@ -194,7 +220,7 @@ fn parse_header(line: &str, hline: usize, path: &Path) -> Result<Header> {
             ));
         }
     }
-    Ok(h)
+    Ok(())
 }
 
 /// A row error before its absolute line is known.

@@ -195,16 +195,10 @@ impl Cursor<'_> {
     }
 }
 
-impl TensorFile {
-    /// Parses a tensor file held in memory; `path` names it in errors.
-    ///
-    /// # Errors
-    /// [`Error::Parse`] with the byte offset: a wrong magic or version, a
-    /// truncated header, a field name that is not UTF-8 or is repeated, an
-    /// unknown dtype code, a shape whose size overflows or whose data lies
-    /// beyond the end of the file. Nothing is allocated from a header value
-    /// before it is checked against the file's length.
-    pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Self> {
+impl<'a> Cursor<'a> {
+    /// A cursor just after the magic bytes of `bytes`; an error unless the
+    /// file starts with [`MAGIC`].
+    fn after_magic(bytes: &'a [u8], path: &'a Path) -> Result<Self> {
         if bytes.len() < MAGIC.len() || &bytes[..MAGIC.len()] != MAGIC {
             return Err(err(
                 path,
@@ -212,12 +206,18 @@ impl TensorFile {
                 "not a tensor file: it does not start with `tensor_file\\0`",
             ));
         }
-        let mut c = Cursor {
+        Ok(Cursor {
             bytes,
             at: MAGIC.len(),
             path,
-        };
-        let v = c.take(2, "the version")?;
+        })
+    }
+
+    /// Reads the version (only 1.0 is known) and the field count, checked
+    /// against the bytes that remain for the field headers.
+    fn field_count(&mut self) -> Result<usize> {
+        let (bytes, path) = (self.bytes, self.path);
+        let v = self.take(2, "the version")?;
         if v != [1, 0] {
             return Err(err(
                 path,
@@ -228,10 +228,10 @@ impl TensorFile {
                 ),
             ));
         }
-        let b = c.take(4, "the field count")?;
+        let b = self.take(4, "the field count")?;
         let count = u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize;
         // Each field header has at least 13 bytes.
-        if count > (bytes.len() - c.at) / 13 {
+        if count > (bytes.len() - self.at) / 13 {
             return Err(err(
                 path,
                 14,
@@ -241,68 +241,113 @@ impl TensorFile {
                 ),
             ));
         }
+        Ok(count)
+    }
+
+    /// Reads the header of field `n` and copies its data out of the file;
+    /// `fields` are the fields before it (whose names it must not repeat).
+    fn field(&mut self, n: usize, fields: &[Field]) -> Result<Field> {
+        let path = self.path;
+        let start = self.at as u64;
+        let len = usize::from(self.u16(&format!("field {n}'s name length"))?);
+        let name = std::str::from_utf8(self.take(len, &format!("field {n}'s name"))?)
+            .map_err(|_| err(path, start + 2, format!("field {n}'s name is not UTF-8")))?
+            .to_string();
+        if fields.iter().any(|f| f.name == name) {
+            return Err(err(path, start, format!("field `{name}` appears twice")));
+        }
+        let rank = usize::from(self.u16(&format!("field `{name}`'s rank"))?);
+        let dtype = self.dtype(&name)?;
+        let offset = self.u64(&format!("field `{name}`'s offset"))?;
+        let shape_at = self.at as u64;
+        let shape = self.shape(&name, rank)?;
+        let end = self.data_end(&name, dtype, &shape, offset, shape_at)?;
+        let (o, e) = (offset as usize, end as usize);
+        Ok(Field {
+            name,
+            dtype,
+            shape: shape.iter().map(|&d| d as usize).collect(),
+            data: self.bytes[o..e].to_vec(),
+            offset,
+        })
+    }
+
+    /// Reads the dtype code of field `name`; an error for an unknown code.
+    fn dtype(&mut self, name: &str) -> Result<Dtype> {
+        let dt_at = self.at as u64;
+        let code = self.take(1, &format!("field `{name}`'s dtype"))?[0];
+        Dtype::from_code(code).ok_or_else(|| {
+            err(
+                self.path,
+                dt_at,
+                format!("field `{name}`: unknown dtype code {code} (known: 1–11)"),
+            )
+        })
+    }
+
+    /// Reads the `rank` shape entries of field `name`.
+    fn shape(&mut self, name: &str, rank: usize) -> Result<Vec<u64>> {
+        // The rank is checked against the remaining bytes by `take`.
+        self.take(8 * rank, &format!("field `{name}`'s shape"))?;
+        self.at -= 8 * rank;
+        let mut shape = Vec::with_capacity(rank);
+        for _ in 0..rank {
+            shape.push(self.u64("a shape entry")?);
+        }
+        Ok(shape)
+    }
+
+    /// The end offset of the data of field `name` (`dtype`, `shape`, from
+    /// byte `offset`; the shape was read at `shape_at`): an error when its
+    /// size overflows or it ends beyond the file.
+    fn data_end(
+        &self,
+        name: &str,
+        dtype: Dtype,
+        shape: &[u64],
+        offset: u64,
+        shape_at: u64,
+    ) -> Result<u64> {
+        let total = shape
+            .iter()
+            .try_fold(dtype.size() as u64, |a, &d| a.checked_mul(d));
+        let end = total.and_then(|t| offset.checked_add(t));
+        match end {
+            Some(e) if e <= self.bytes.len() as u64 => Ok(e),
+            Some(e) => Err(err(
+                self.path,
+                offset,
+                format!(
+                    "field `{name}` (shape {shape:?}, {dtype:?}) ends at byte {e}, \
+                     the file has {} bytes",
+                    self.bytes.len()
+                ),
+            )),
+            None => Err(err(
+                self.path,
+                shape_at,
+                format!("field `{name}`: shape {shape:?} overflows"),
+            )),
+        }
+    }
+}
+
+impl TensorFile {
+    /// Parses a tensor file held in memory; `path` names it in errors.
+    ///
+    /// # Errors
+    /// [`Error::Parse`] with the byte offset: a wrong magic or version, a
+    /// truncated header, a field name that is not UTF-8 or is repeated, an
+    /// unknown dtype code, a shape whose size overflows or whose data lies
+    /// beyond the end of the file. Nothing is allocated from a header value
+    /// before it is checked against the file's length.
+    pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Self> {
+        let mut c = Cursor::after_magic(bytes, path)?;
+        let count = c.field_count()?;
         let mut fields: Vec<Field> = Vec::with_capacity(count);
         for n in 0..count {
-            let start = c.at as u64;
-            let len = usize::from(c.u16(&format!("field {n}'s name length"))?);
-            let name = std::str::from_utf8(c.take(len, &format!("field {n}'s name"))?)
-                .map_err(|_| err(path, start + 2, format!("field {n}'s name is not UTF-8")))?
-                .to_string();
-            if fields.iter().any(|f| f.name == name) {
-                return Err(err(path, start, format!("field `{name}` appears twice")));
-            }
-            let rank = usize::from(c.u16(&format!("field `{name}`'s rank"))?);
-            let dt_at = c.at as u64;
-            let code = c.take(1, &format!("field `{name}`'s dtype"))?[0];
-            let dtype = Dtype::from_code(code).ok_or_else(|| {
-                err(
-                    path,
-                    dt_at,
-                    format!("field `{name}`: unknown dtype code {code} (known: 1–11)"),
-                )
-            })?;
-            let offset = c.u64(&format!("field `{name}`'s offset"))?;
-            let shape_at = c.at as u64;
-            // The rank is checked against the remaining bytes by `take`.
-            c.take(8 * rank, &format!("field `{name}`'s shape"))?;
-            c.at -= 8 * rank;
-            let mut shape = Vec::with_capacity(rank);
-            for _ in 0..rank {
-                shape.push(c.u64("a shape entry")?);
-            }
-            let total = shape
-                .iter()
-                .try_fold(dtype.size() as u64, |a, &d| a.checked_mul(d));
-            let end = total.and_then(|t| offset.checked_add(t));
-            match end {
-                Some(e) if e <= bytes.len() as u64 => {}
-                Some(e) => {
-                    return Err(err(
-                        path,
-                        offset,
-                        format!(
-                            "field `{name}` (shape {shape:?}, {dtype:?}) ends at byte {e}, \
-                             the file has {} bytes",
-                            bytes.len()
-                        ),
-                    ))
-                }
-                None => {
-                    return Err(err(
-                        path,
-                        shape_at,
-                        format!("field `{name}`: shape {shape:?} overflows"),
-                    ))
-                }
-            }
-            let (o, e) = (offset as usize, end.unwrap_or(0) as usize);
-            fields.push(Field {
-                name,
-                dtype,
-                shape: shape.iter().map(|&d| d as usize).collect(),
-                data: bytes[o..e].to_vec(),
-                offset,
-            });
+            let field = c.field(n, &fields)?;
+            fields.push(field);
         }
         Ok(TensorFile { fields })
     }
@@ -624,6 +669,144 @@ fn shape_err(path: &Path, f: &Field, want: &str) -> Error {
     )
 }
 
+/// The incident directions measured: `theta_i` `[nθ ≥ 1]` and `phi_i`
+/// `[nφ ≥ 1]`; an error for an anisotropic table (nφ > 2).
+fn incident_nodes(t: &TensorFile, path: &Path) -> Result<(Vec<f64>, Vec<f64>)> {
+    let (fti, fpi) = (need(t, "theta_i", path)?, need(t, "phi_i", path)?);
+    if fti.shape.len() != 1 || fti.shape[0] < 1 {
+        return Err(shape_err(path, fti, "[nθ ≥ 1]"));
+    }
+    if fpi.shape.len() != 1 || fpi.shape[0] < 1 {
+        return Err(shape_err(path, fpi, "[nφ ≥ 1]"));
+    }
+    let theta_i = floats(fti, path)?;
+    let phi_i = floats(fpi, path)?;
+    if phi_i.len() > 2 {
+        return Err(err(
+            path,
+            fpi.offset,
+            format!(
+                "anisotropic RGL table ({} φi values): only isotropic tables are read",
+                phi_i.len()
+            ),
+        ));
+    }
+    Ok((theta_i, phi_i))
+}
+
+/// The 2-D field `name` (`ndf`, `sigma`): its shape `[rows ≥ 2, cols ≥ 2]`
+/// and its values.
+fn grid_field(t: &TensorFile, name: &str, path: &Path) -> Result<([usize; 2], Vec<f64>)> {
+    let fl = need(t, name, path)?;
+    if fl.shape.len() != 2 || fl.shape[0] < 2 || fl.shape[1] < 2 {
+        return Err(shape_err(path, fl, "[rows ≥ 2, cols ≥ 2]"));
+    }
+    Ok(([fl.shape[0], fl.shape[1]], floats(fl, path)?))
+}
+
+/// The `vndf` field `[nφ, nθ, h ≥ 2, w ≥ 2]` and the `luminance` field of
+/// the same shape: the grid `[h, w]` and the values of both.
+fn vndf_fields(
+    t: &TensorFile,
+    nphi: usize,
+    ntheta: usize,
+    path: &Path,
+) -> Result<([usize; 2], Vec<f64>, Vec<f64>)> {
+    let fv = need(t, "vndf", path)?;
+    if fv.shape.len() != 4
+        || fv.shape[0] != nphi
+        || fv.shape[1] != ntheta
+        || fv.shape[2] < 2
+        || fv.shape[3] < 2
+    {
+        return Err(shape_err(
+            path,
+            fv,
+            &format!("[{nphi}, {ntheta}, h ≥ 2, w ≥ 2]"),
+        ));
+    }
+    let grid = [fv.shape[2], fv.shape[3]];
+    let vndf_raw = floats(fv, path)?;
+    let fl = need(t, "luminance", path)?;
+    if fl.shape != fv.shape {
+        return Err(shape_err(path, fl, &format!("{:?} (as vndf)", fv.shape)));
+    }
+    let luminance = floats(fl, path)?;
+    Ok((grid, vndf_raw, luminance))
+}
+
+/// The colour data: the `rgb` field, or else `spectra` with its
+/// `wavelengths` `[nλ ≥ 1]`, of shape `[nφ, nθ, channels, h, w]` (`grid` =
+/// `[h, w]`), and its values.
+fn colour_field(
+    t: &TensorFile,
+    nphi: usize,
+    ntheta: usize,
+    grid: [usize; 2],
+    path: &Path,
+) -> Result<(RglColour, Vec<f64>)> {
+    let (fc, colour) = match (t.field("rgb"), t.field("spectra")) {
+        (Some(c), _) => (c, RglColour::Rgb),
+        (None, Some(s)) => {
+            let fw = need(t, "wavelengths", path)?;
+            if fw.shape.len() != 1 || fw.shape[0] < 1 {
+                return Err(shape_err(path, fw, "[nλ ≥ 1]"));
+            }
+            (s, RglColour::Spectral(floats(fw, path)?))
+        }
+        (None, None) => {
+            return Err(err(
+                path,
+                0,
+                "RGL table has neither an `rgb` nor a `spectra` field",
+            ))
+        }
+    };
+    let nc = match &colour {
+        RglColour::Rgb => 3,
+        RglColour::Spectral(w) => w.len(),
+    };
+    if fc.shape != [nphi, ntheta, nc, grid[0], grid[1]] {
+        return Err(shape_err(
+            path,
+            fc,
+            &format!("[{nphi}, {ntheta}, {nc}, {}, {}]", grid[0], grid[1]),
+        ));
+    }
+    Ok((colour, floats(fc, path)?))
+}
+
+/// The `jacobian` field, `[1]` of u8: true unless it is 0.
+fn jacobian_flag(t: &TensorFile, path: &Path) -> Result<bool> {
+    let fj = need(t, "jacobian", path)?;
+    if fj.dtype != Dtype::U8 || fj.shape != [1] {
+        return Err(shape_err(path, fj, "[1] of u8"));
+    }
+    Ok(fj.data[0] != 0)
+}
+
+/// The `description` field (u8, read as lossy UTF-8); empty when absent.
+fn description_text(t: &TensorFile, path: &Path) -> Result<String> {
+    match t.field("description") {
+        Some(d) if d.dtype == Dtype::U8 => Ok(String::from_utf8_lossy(&d.data).into_owned()),
+        Some(d) => Err(shape_err(path, d, "[n] of u8")),
+        None => Ok(String::new()),
+    }
+}
+
+/// An error at the first negative value of the f32 field `f` (`vals`, its
+/// values).
+fn check_non_negative(f: &Field, vals: &[f64], path: &Path) -> Result<()> {
+    if let Some(k) = vals.iter().position(|&v| v < 0.0) {
+        return Err(err(
+            path,
+            f.offset + 4 * k as u64,
+            format!("field `{}` value {k} is negative ({})", f.name, vals[k]),
+        ));
+    }
+    Ok(())
+}
+
 impl RglTable {
     /// Reads the table from a parsed tensor file; `path` names it in errors.
     ///
@@ -634,108 +817,21 @@ impl RglTable {
     /// anisotropic table, NaN or ±Inf, a VNDF slice that integrates to zero or
     /// a negative density.
     pub fn from_tensor(t: &TensorFile, path: &Path) -> Result<Self> {
-        let f = |n: &str| need(t, n, path);
-        let (fti, fpi) = (f("theta_i")?, f("phi_i")?);
-        if fti.shape.len() != 1 || fti.shape[0] < 1 {
-            return Err(shape_err(path, fti, "[nθ ≥ 1]"));
-        }
-        if fpi.shape.len() != 1 || fpi.shape[0] < 1 {
-            return Err(shape_err(path, fpi, "[nφ ≥ 1]"));
-        }
-        let theta_i = floats(fti, path)?;
-        let phi_i = floats(fpi, path)?;
-        if phi_i.len() > 2 {
-            return Err(err(
-                path,
-                fpi.offset,
-                format!(
-                    "anisotropic RGL table ({} φi values): only isotropic tables are read",
-                    phi_i.len()
-                ),
-            ));
-        }
+        let (theta_i, phi_i) = incident_nodes(t, path)?;
         let (nphi, ntheta) = (phi_i.len(), theta_i.len());
-        let two = |name: &str| -> Result<([usize; 2], Vec<f64>)> {
-            let fl = f(name)?;
-            if fl.shape.len() != 2 || fl.shape[0] < 2 || fl.shape[1] < 2 {
-                return Err(shape_err(path, fl, "[rows ≥ 2, cols ≥ 2]"));
-            }
-            Ok(([fl.shape[0], fl.shape[1]], floats(fl, path)?))
-        };
-        let (ndf_shape, ndf_raw) = two("ndf")?;
-        let (sigma_shape, sigma_raw) = two("sigma")?;
-        let fv = f("vndf")?;
-        if fv.shape.len() != 4
-            || fv.shape[0] != nphi
-            || fv.shape[1] != ntheta
-            || fv.shape[2] < 2
-            || fv.shape[3] < 2
-        {
-            return Err(shape_err(
-                path,
-                fv,
-                &format!("[{nphi}, {ntheta}, h ≥ 2, w ≥ 2]"),
-            ));
-        }
-        let grid = [fv.shape[2], fv.shape[3]];
-        let vndf_raw = floats(fv, path)?;
-        let fl = f("luminance")?;
-        if fl.shape != fv.shape {
-            return Err(shape_err(path, fl, &format!("{:?} (as vndf)", fv.shape)));
-        }
-        let luminance = floats(fl, path)?;
-        let (fc, colour) = match (t.field("rgb"), t.field("spectra")) {
-            (Some(c), _) => (c, RglColour::Rgb),
-            (None, Some(s)) => {
-                let fw = f("wavelengths")?;
-                if fw.shape.len() != 1 || fw.shape[0] < 1 {
-                    return Err(shape_err(path, fw, "[nλ ≥ 1]"));
-                }
-                (s, RglColour::Spectral(floats(fw, path)?))
-            }
-            (None, None) => {
-                return Err(err(
-                    path,
-                    0,
-                    "RGL table has neither an `rgb` nor a `spectra` field",
-                ))
-            }
-        };
-        let nc = match &colour {
-            RglColour::Rgb => 3,
-            RglColour::Spectral(w) => w.len(),
-        };
-        if fc.shape != [nphi, ntheta, nc, grid[0], grid[1]] {
-            return Err(shape_err(
-                path,
-                fc,
-                &format!("[{nphi}, {ntheta}, {nc}, {}, {}]", grid[0], grid[1]),
-            ));
-        }
-        let colour_raw = floats(fc, path)?;
-        let fj = f("jacobian")?;
-        if fj.dtype != Dtype::U8 || fj.shape != [1] {
-            return Err(shape_err(path, fj, "[1] of u8"));
-        }
-        let jacobian = fj.data[0] != 0;
-        let description = match t.field("description") {
-            Some(d) if d.dtype == Dtype::U8 => String::from_utf8_lossy(&d.data).into_owned(),
-            Some(d) => return Err(shape_err(path, d, "[n] of u8")),
-            None => String::new(),
-        };
+        let (ndf_shape, ndf_raw) = grid_field(t, "ndf", path)?;
+        let (sigma_shape, sigma_raw) = grid_field(t, "sigma", path)?;
+        let (grid, vndf_raw, luminance) = vndf_fields(t, nphi, ntheta, path)?;
+        let (colour, colour_raw) = colour_field(t, nphi, ntheta, grid, path)?;
+        let jacobian = jacobian_flag(t, path)?;
+        let description = description_text(t, path)?;
         let valid = t.field("valid").map(|v| v.data.clone());
-        for (name, vals, fl) in [
-            ("ndf", &ndf_raw, f("ndf")?),
-            ("sigma", &sigma_raw, f("sigma")?),
-            ("vndf", &vndf_raw, fv),
+        for (name, vals) in [
+            ("ndf", &ndf_raw),
+            ("sigma", &sigma_raw),
+            ("vndf", &vndf_raw),
         ] {
-            if let Some(k) = vals.iter().position(|&v| v < 0.0) {
-                return Err(err(
-                    path,
-                    fl.offset + 4 * k as u64,
-                    format!("field `{name}` value {k} is negative ({})", vals[k]),
-                ));
-            }
+            check_non_negative(need(t, name, path)?, vals, path)?;
         }
         Self::build(
             theta_i,
