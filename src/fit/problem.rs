@@ -219,7 +219,7 @@ impl RunLanes {
         };
     }
 
-    fn finish(self) -> ([f64; 3], CovTail) {
+    fn finish(self) -> RunTail {
         let sum = |v: [f64; LANES]| v.iter().sum::<f64>();
         let cov = CovTail {
             on: self.on.map(sum),
@@ -232,6 +232,10 @@ impl RunLanes {
         (self.t.map(sum), cov)
     }
 }
+
+/// One channel's sums over a run of rows: the [`Tail`] part and the
+/// [`CovTail`] part.
+type RunTail = ([f64; 3], CovTail);
 
 /// One channel's columns over a run of rows (see [`run_sums`]).
 struct RunRows<'a> {
@@ -256,7 +260,7 @@ fn run_sums<const COS: bool>(
     r0: f64,
     metric: Metric,
     floor: f64,
-) -> ([f64; 3], CovTail) {
+) -> RunTail {
     let n = rows.y.len();
     let (om, wt, y) = (&rows.om[..n], &rows.wt[..n], rows.y);
     // (without `COS` a column of the same length stands in, unread)
@@ -970,7 +974,7 @@ impl<'a, M: FitModel> Problem<'a, M> {
         std::ops::Range { start: lo, end: hi }: std::ops::Range<usize>,
         metric: Metric,
         reference: &[f64],
-    ) -> Vec<(usize, Vec<([f64; 3], CovTail)>)> {
+    ) -> Vec<(usize, Vec<RunTail>)> {
         // the bucket of row lo (the last whose start is ≤ lo; the first
         // start is 0)
         let mut b = self.bucket_start.partition_point(|&s| s <= lo) - 1;
@@ -993,13 +997,7 @@ impl<'a, M: FitModel> Problem<'a, M> {
     /// The tail's sums of channel `c` over `rows`, a run within one bucket
     /// (so on one side of the horizon: one b0 over the run), reference
     /// diffuse `r0`.
-    fn run_tail(
-        &self,
-        c: usize,
-        rows: std::ops::Range<usize>,
-        metric: Metric,
-        r0: f64,
-    ) -> ([f64; 3], CovTail) {
+    fn run_tail(&self, c: usize, rows: std::ops::Range<usize>, metric: Metric, r0: f64) -> RunTail {
         let (b0, floor) = (self.b0(rows.start), self.floor);
         let cos = self.cos_i.len() >= rows.end;
         let rows = RunRows {
