@@ -604,6 +604,40 @@ fn csv_empty_file() {
     }
 }
 
+/// Every header error names the header's own line, also where comments
+/// and blank lines come before it (line 3 here).
+#[test]
+fn csv_header_errors_name_the_header_line() {
+    for (header, column, says) in [
+        (
+            "theta_i,phi_i,theta_v,value",
+            "phi_v",
+            "missing column `phi_v`",
+        ),
+        (
+            "theta_i,phi_i,theta_v,phi_v",
+            "value",
+            "missing column `value`",
+        ),
+        (
+            "theta_i,phi_i,theta_v,phi_v,value,r",
+            "value",
+            "both `value` and r/g/b",
+        ),
+        ("theta_i,phi_i,theta_v,phi_v,r,b", "g", "missing column `g`"),
+        (
+            "theta_i,phi_i,theta_v,phi_v,r,g,b,lambda_nm",
+            "lambda_nm",
+            "`lambda_nm` goes with",
+        ),
+    ] {
+        let text = format!("# measured 2026-12-24\n\n{header}\n0.1,0,0.2,0.5,0.5,0.5,0.5,0.5\n");
+        let (p, r) = parse_err(csv_parse(text.as_bytes()), "bad.csv");
+        assert_eq!(line_col(&p), (3, Some(column)), "{header}: {r}");
+        assert!(r.contains(says), "{header}: {r}");
+    }
+}
+
 #[test]
 fn csv_header_only() {
     let (p, r) = parse_err(csv_parse(CSV_HEAD.as_bytes()), "bad.csv");

@@ -187,7 +187,7 @@ fn check_value_columns(h: &Header, hline: usize, path: &Path) -> Result<()> {
     if value && rgb.iter().any(|&x| x) {
         return Err(line_error(
             path,
-            1,
+            hline,
             Some("value"),
             "both `value` and r/g/b columns: use one of the two layouts",
         ));
@@ -205,7 +205,7 @@ fn check_value_columns(h: &Header, hline: usize, path: &Path) -> Result<()> {
             if !present {
                 return Err(line_error(
                     path,
-                    1,
+                    hline,
                     Some(name),
                     format!("missing column `{name}`: an RGB table needs r, g and b"),
                 ));
