@@ -11,7 +11,7 @@ use brdfkit::measured::{
 use brdfkit::models::ModelKind;
 use brdfkit::render::report::{fmt_num, ReportOptions};
 use brdfkit::render::write_compare_report_with;
-use brdfkit::{Brdf, Error};
+use brdfkit::{Brdf, Error, SampleSet};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -205,11 +205,114 @@ fn write_report_in_place(
     Ok(dir.join(name))
 }
 
+/// What the command line asks for, checked before any file is read.
+struct Plan {
+    /// The models to fit, without repeats, in the order given.
+    models: Vec<ModelKind>,
+    /// The outer solvers to fit each model with.
+    solvers: Vec<SolverKind>,
+    /// The metric and fixed parameters shared by every fit.
+    config: FitConfig,
+    /// `--max-theta` in radians.
+    max_theta: Option<f64>,
+}
+
+/// The data read from FILE (or the bundled table).
+struct Input {
+    /// FILE as named in messages and the report.
+    shown: PathBuf,
+    /// The samples to fit.
+    samples: SampleSet,
+    /// The data as a BRDF, where it is a measured table, with how it is
+    /// evaluated.
+    table: Option<(Box<dyn Brdf>, String)>,
+}
+
 /// Runs `brdfkit compare`.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    let plan = plan(&args)?;
+    let dir = &args.output;
+    check_output(&args)?;
+    let progress = Progress { quiet: args.quiet };
+    let input = read_samples(&args, plan.max_theta, &progress)?;
+    let reports = fit_all(&plan, &input, &progress)?;
+
+    let opts = ReportOptions {
+        sphere_size: args.size,
+        force: args.force,
+        source: Some(input.shown.display().to_string()),
+        data_note: input.table.as_ref().map(|t| t.1.clone()),
+        ..ReportOptions::default()
+    };
+    let pb = progress.bar(0, "report".into());
+    let written = write_report_in_place(dir, args.force, |tmp| {
+        Ok(write_compare_report_with(
+            tmp,
+            &input.samples,
+            input.table.as_ref().map(|t| &*t.0),
+            &reports,
+            &opts,
+            &mut |done, total, what| {
+                pb.set_length(total as u64);
+                pb.set_position(done as u64);
+                pb.set_message(what.to_string());
+            },
+        )?)
+    });
+    pb.finish_and_clear();
+    let md = written.with_context(|| format!("writing the report to {}", dir.display()))?;
+    print_result(&args, &input, &reports, &md)
+}
+
+/// The models, solvers, fit configuration and `--max-theta` of `args`,
+/// each checked (a usage error otherwise).
+fn plan(args: &Args) -> anyhow::Result<Plan> {
+    let models = parse_models(&args.models)?;
+    let solvers = args
+        .solvers
+        .iter()
+        .filter(|s| !s.trim().is_empty())
+        .map(|s| SolverKind::parse(s))
+        .collect::<brdfkit::Result<Vec<_>>>()
+        .map_err(usage)?;
+    if solvers.is_empty() {
+        return Err(usage("--solvers lists no solver"));
+    }
+    let config = FitConfig {
+        metric: Metric::parse(&args.metric).map_err(usage)?,
+        fixed: Fixed::parse(
+            &args.fix,
+            &models.iter().map(|m| m.params()).collect::<Vec<_>>(),
+        )
+        .map_err(usage)?,
+        ..FitConfig::default()
+    };
+    for &m in &models {
+        let c = FitConfig {
+            fixed: config.fixed.restricted(m.params()),
+            ..config.clone()
+        };
+        brdfkit::fit::validate(m, &c).map_err(usage)?;
+    }
+    let max_theta = match args.max_theta {
+        Some(d) if !(d > 0.0 && d <= 90.0) => {
+            return Err(usage(format!("--max-theta {d} is not in (0, 90] degrees")))
+        }
+        d => d.map(f64::to_radians),
+    };
+    Ok(Plan {
+        models,
+        solvers,
+        config,
+        max_theta,
+    })
+}
+
+/// The models `--models` lists, without repeats (a usage error when it
+/// lists none).
+fn parse_models(names: &[String]) -> anyhow::Result<Vec<ModelKind>> {
     // `all` stands for every family, in `ModelKind::ALL` order
-    let models = args
-        .models
+    let models = names
         .iter()
         .filter(|m| !m.trim().is_empty())
         .map(|m| match m.trim() {
@@ -228,38 +331,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if unique.is_empty() {
         return Err(usage("--models lists no model"));
     }
-    let solvers = args
-        .solvers
-        .iter()
-        .filter(|s| !s.trim().is_empty())
-        .map(|s| SolverKind::parse(s))
-        .collect::<brdfkit::Result<Vec<_>>>()
-        .map_err(usage)?;
-    if solvers.is_empty() {
-        return Err(usage("--solvers lists no solver"));
-    }
-    let config = FitConfig {
-        metric: Metric::parse(&args.metric).map_err(usage)?,
-        fixed: Fixed::parse(
-            &args.fix,
-            &unique.iter().map(|m| m.params()).collect::<Vec<_>>(),
-        )
-        .map_err(usage)?,
-        ..FitConfig::default()
-    };
-    for &m in &unique {
-        let c = FitConfig {
-            fixed: config.fixed.restricted(m.params()),
-            ..config.clone()
-        };
-        brdfkit::fit::validate(m, &c).map_err(usage)?;
-    }
-    let max_theta = match args.max_theta {
-        Some(d) if !(d > 0.0 && d <= 90.0) => {
-            return Err(usage(format!("--max-theta {d} is not in (0, 90] degrees")))
-        }
-        d => d.map(f64::to_radians),
-    };
+    Ok(unique)
+}
+
+/// Checks `--size` and the output directory before any fit: a usage error
+/// for a bad size or a file in its place, [`Error::Exists`] for a report
+/// that would be refused.
+fn check_output(args: &Args) -> anyhow::Result<()> {
     if args.size == 0 || args.size > 4096 {
         return Err(usage(format!("--size {} is not in 1..=4096", args.size)));
     }
@@ -272,6 +350,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if !args.force && md.exists() {
         return Err(Error::Exists(md).into());
     }
+    Ok(())
+}
+
+/// Reads FILE (or the bundled table) under a spinner: its samples within
+/// `max_theta` (radians) and, where it is a measured table, its BRDF.
+fn read_samples(args: &Args, max_theta: Option<f64>, progress: &Progress) -> anyhow::Result<Input> {
     let (file, bytes) = match &args.file {
         Some(f) => (f.clone(), read_input(f)?),
         None => (
@@ -280,7 +364,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         ),
     };
     let shown = display_path(&file);
-    let progress = Progress { quiet: args.quiet };
 
     let load = LoadOptions {
         max_theta,
@@ -311,13 +394,22 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     drop(bytes);
     pb.finish_and_clear();
     let table = table?;
+    Ok(Input {
+        shown,
+        samples,
+        table,
+    })
+}
 
-    let pb = progress.bar(unique.len(), "fitting".into());
+/// Fits every model of `plan` with every solver under a progress bar; the
+/// reports ranked by metric RMSE, best first.
+fn fit_all(plan: &Plan, input: &Input, progress: &Progress) -> anyhow::Result<Vec<FitReport>> {
+    let pb = progress.bar(plan.models.len(), "fitting".into());
     let mut reports: Vec<FitReport> = Vec::new();
-    for m in &unique {
+    for m in &plan.models {
         pb.set_message(m.name().to_string());
-        let r = compare(&samples, &[*m], &solvers, &config)
-            .with_context(|| format!("fitting {} to {}", m, shown.display()));
+        let r = compare(&input.samples, &[*m], &plan.solvers, &plan.config)
+            .with_context(|| format!("fitting {} to {}", m, input.shown.display()));
         match r {
             Ok(r) => reports.extend(r),
             Err(e) => {
@@ -329,44 +421,29 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     pb.finish_and_clear();
     reports.sort_by(|a, b| a.error.metric_rmse.total_cmp(&b.error.metric_rmse));
+    Ok(reports)
+}
 
-    let opts = ReportOptions {
-        sphere_size: args.size,
-        force: args.force,
-        source: Some(shown.display().to_string()),
-        data_note: table.as_ref().map(|t| t.1.clone()),
-        ..ReportOptions::default()
-    };
-    let pb = progress.bar(0, "report".into());
-    let written = write_report_in_place(dir, args.force, |tmp| {
-        Ok(write_compare_report_with(
-            tmp,
-            &samples,
-            table.as_ref().map(|t| &*t.0),
-            &reports,
-            &opts,
-            &mut |done, total, what| {
-                pb.set_length(total as u64);
-                pb.set_position(done as u64);
-                pb.set_message(what.to_string());
-            },
-        )?)
-    });
-    pb.finish_and_clear();
-    let md = written.with_context(|| format!("writing the report to {}", dir.display()))?;
-
+/// Prints the fits to standard output: as JSON with `--json`, else as a
+/// table, with the path `md` of the report.
+fn print_result(
+    args: &Args,
+    input: &Input,
+    reports: &[FitReport],
+    md: &Path,
+) -> anyhow::Result<()> {
     let stdout = std::io::stdout();
     let mut w = stdout.lock();
     if args.json {
         let out = serde_json::json!({
-            "file": shown.display().to_string(),
-            "samples": samples.len(),
+            "file": input.shown.display().to_string(),
+            "samples": input.samples.len(),
             "report": md.display().to_string(),
             "fits": reports,
         });
         writeln!(w, "{}", serde_json::to_string(&out)?)?;
     } else {
-        print_table(&mut w, &reports, &shown, samples.len(), &md)?;
+        print_table(&mut w, reports, &input.shown, input.samples.len(), md)?;
     }
     w.flush()?;
     Ok(())

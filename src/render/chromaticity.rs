@@ -16,7 +16,7 @@ use crate::colour::{
 };
 use crate::render::font;
 use crate::render::image::{encode_png_rgb8, srgb8};
-use crate::render::plot::{palette, plot_paths};
+use crate::render::plot::{draw_err, palette, plot_paths, DrawResult, XyChart};
 use crate::{Error, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -74,19 +74,75 @@ fn escape(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
+/// What the diagram shows: the named points and the spectral locus.
 struct Diagram<'a> {
+    /// The named points (x, y), drawn in palette order.
     points: &'a [(String, [f64; 2])],
+    /// The spectral locus as (x, y), closed by the line of purples.
     locus: Vec<(f64, f64)>,
 }
 
+/// The anchor of a wavelength label whose outward direction (away from the
+/// white point, y up) is (`ux`, `uy`): the label sits on the far side.
+fn label_pos(ux: f64, uy: f64) -> Pos {
+    let h = if ux > 0.35 {
+        HPos::Left
+    } else if ux < -0.35 {
+        HPos::Right
+    } else {
+        HPos::Center
+    };
+    let v = if uy > 0.35 {
+        VPos::Bottom
+    } else if uy < -0.35 {
+        VPos::Top
+    } else {
+        VPos::Center
+    };
+    Pos::new(h, v)
+}
+
 impl Diagram<'_> {
+    /// Draws the diagram on `root`, with text (caption, axes, labels and
+    /// legend) when `text`, the fill in cells of `cell` in xy.
     fn draw<DB: DrawingBackend>(
         &self,
         root: &DrawingArea<DB, Shift>,
         text: bool,
         cell: f64,
-    ) -> std::result::Result<(), String> {
-        let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    ) -> DrawResult {
+        let mut chart = Self::chart(root, text)?;
+        Self::mesh(&mut chart, text)?;
+        // The fill, over the grid and under everything else.
+        self.fill(&mut chart, cell)?;
+        // The locus and the line of purples.
+        self.locus_lines(&mut chart, text)?;
+        // Wavelength ticks and labels, pointing away from the white point.
+        for &l in &LOCUS_LABELS_NM {
+            Self::wavelength_label(&mut chart, text, l)?;
+        }
+        // The sRGB gamut and the white point.
+        Self::gamut_and_white(&mut chart, text)?;
+        // The given points, each in its own colour, outlined.
+        self.named_points(&mut chart, text)?;
+        if text {
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperRight)
+                .background_style(WHITE.mix(0.9))
+                .border_style(BLACK)
+                .label_font((font::FAMILY, 13))
+                .draw()
+                .map_err(draw_err)?;
+        }
+        Ok(())
+    }
+
+    /// The chart on `root`: margin, and caption and label areas when `text`.
+    fn chart<'a, DB: DrawingBackend>(
+        root: &'a DrawingArea<DB, Shift>,
+        text: bool,
+    ) -> std::result::Result<XyChart<'a, DB>, String> {
         let mut b = ChartBuilder::on(root);
         b.margin(16);
         if text {
@@ -94,27 +150,29 @@ impl Diagram<'_> {
                 .x_label_area_size(40)
                 .y_label_area_size(50);
         }
-        let mut chart = b
-            .build_cartesian_2d(X_RANGE.0..X_RANGE.1, Y_RANGE.0..Y_RANGE.1)
-            .map_err(e)?;
+        b.build_cartesian_2d(X_RANGE.0..X_RANGE.1, Y_RANGE.0..Y_RANGE.1)
+            .map_err(draw_err)
+    }
 
-        {
-            let mut mesh = chart.configure_mesh();
-            mesh.light_line_style(RGBColor(240, 240, 240))
-                .bold_line_style(RGBColor(215, 215, 215));
-            if text {
-                mesh.x_desc("x")
-                    .y_desc("y")
-                    .label_style((font::FAMILY, 13))
-                    .x_label_formatter(&|v| format!("{v:.1}"))
-                    .y_label_formatter(&|v| format!("{v:.1}"));
-            } else {
-                mesh.disable_x_axis().disable_y_axis();
-            }
-            mesh.draw().map_err(e)?;
+    /// The grid, with axis descriptions and labels when `text`.
+    fn mesh<DB: DrawingBackend>(chart: &mut XyChart<'_, DB>, text: bool) -> DrawResult {
+        let mut mesh = chart.configure_mesh();
+        mesh.light_line_style(RGBColor(240, 240, 240))
+            .bold_line_style(RGBColor(215, 215, 215));
+        if text {
+            mesh.x_desc("x")
+                .y_desc("y")
+                .label_style((font::FAMILY, 13))
+                .x_label_formatter(&|v| format!("{v:.1}"))
+                .y_label_formatter(&|v| format!("{v:.1}"));
+        } else {
+            mesh.disable_x_axis().disable_y_axis();
         }
+        mesh.draw().map_err(draw_err)
+    }
 
-        // The fill, over the grid and under everything else.
+    /// The horseshoe's pale fill, in square cells of `cell` in xy.
+    fn fill<DB: DrawingBackend>(&self, chart: &mut XyChart<'_, DB>, cell: f64) -> DrawResult {
         let mut cells = Vec::new();
         let (nx, ny) = (
             ((X_RANGE.1 - X_RANGE.0) / cell).ceil() as usize,
@@ -134,15 +192,23 @@ impl Diagram<'_> {
                 }
             }
         }
-        chart.draw_series(cells).map_err(e)?;
+        chart.draw_series(cells).map_err(draw_err)?;
+        Ok(())
+    }
 
-        // The locus and the line of purples.
+    /// The spectral locus and the dashed line of purples, in the legend
+    /// when `text`.
+    fn locus_lines<DB: DrawingBackend>(
+        &self,
+        chart: &mut XyChart<'_, DB>,
+        text: bool,
+    ) -> DrawResult {
         let ann = chart
             .draw_series(LineSeries::new(
                 self.locus.iter().copied(),
                 BLACK.stroke_width(2),
             ))
-            .map_err(e)?;
+            .map_err(draw_err)?;
         if text {
             ann.label("spectral locus (nm)").legend(|(x, y)| {
                 PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2))
@@ -155,61 +221,53 @@ impl Diagram<'_> {
         ];
         let ann = chart
             .draw_series(DashedLineSeries::new(ends, 8, 5, purple.stroke_width(2)))
-            .map_err(e)?;
+            .map_err(draw_err)?;
         if text {
             ann.label("line of purples").legend(move |(x, y)| {
                 PathElement::new(vec![(x, y), (x + 20, y)], purple.stroke_width(2))
             });
         }
+        Ok(())
+    }
 
-        // Wavelength ticks and labels, pointing away from the white point.
-        let label_style = TextStyle::from((font::FAMILY, 12).into_font()).color(&BLACK);
-        for &l in &LOCUS_LABELS_NM {
-            let Some(xyz) = monochromatic_xyz(l) else {
-                continue;
-            };
-            let [x, y] = xyz_to_xy(xyz);
-            let (dx, dy) = (x - D65_WHITE_XY[0], y - D65_WHITE_XY[1]);
-            let n = dx.hypot(dy).max(1e-9);
-            let (ux, uy) = (dx / n, dy / n);
-            // Pixel offsets: y grows downwards on the canvas.
-            let tick = ((7.0 * ux).round() as i32, (-7.0 * uy).round() as i32);
-            let at = ((16.0 * ux).round() as i32, (-16.0 * uy).round() as i32);
+    /// The tick at wavelength `l` (nm) on the locus and, when `text`, its
+    /// label, both pointing away from the white point.
+    fn wavelength_label<DB: DrawingBackend>(
+        chart: &mut XyChart<'_, DB>,
+        text: bool,
+        l: f64,
+    ) -> DrawResult {
+        let Some(xyz) = monochromatic_xyz(l) else {
+            return Ok(());
+        };
+        let [x, y] = xyz_to_xy(xyz);
+        let (dx, dy) = (x - D65_WHITE_XY[0], y - D65_WHITE_XY[1]);
+        let n = dx.hypot(dy).max(1e-9);
+        let (ux, uy) = (dx / n, dy / n);
+        // Pixel offsets: y grows downwards on the canvas.
+        let tick = ((7.0 * ux).round() as i32, (-7.0 * uy).round() as i32);
+        let at = ((16.0 * ux).round() as i32, (-16.0 * uy).round() as i32);
+        chart
+            .draw_series(std::iter::once(
+                EmptyElement::at((x, y))
+                    + PathElement::new(vec![(0, 0), tick], BLACK.stroke_width(1)),
+            ))
+            .map_err(draw_err)?;
+        if text {
+            let label_style = TextStyle::from((font::FAMILY, 12).into_font()).color(&BLACK);
             chart
                 .draw_series(std::iter::once(
                     EmptyElement::at((x, y))
-                        + PathElement::new(vec![(0, 0), tick], BLACK.stroke_width(1)),
+                        + Text::new(format!("{l:.0}"), at, label_style.pos(label_pos(ux, uy))),
                 ))
-                .map_err(e)?;
-            if text {
-                let h = if ux > 0.35 {
-                    HPos::Left
-                } else if ux < -0.35 {
-                    HPos::Right
-                } else {
-                    HPos::Center
-                };
-                let v = if uy > 0.35 {
-                    VPos::Bottom
-                } else if uy < -0.35 {
-                    VPos::Top
-                } else {
-                    VPos::Center
-                };
-                chart
-                    .draw_series(std::iter::once(
-                        EmptyElement::at((x, y))
-                            + Text::new(
-                                format!("{l:.0}"),
-                                at,
-                                label_style.clone().pos(Pos::new(h, v)),
-                            ),
-                    ))
-                    .map_err(e)?;
-            }
+                .map_err(draw_err)?;
         }
+        Ok(())
+    }
 
-        // The sRGB gamut and the white point.
+    /// The sRGB gamut triangle and the D65 white point, in the legend when
+    /// `text`.
+    fn gamut_and_white<DB: DrawingBackend>(chart: &mut XyChart<'_, DB>, text: bool) -> DrawResult {
         let tri = RGBColor(60, 60, 60);
         let [r, g, bl] = SRGB_PRIMARIES_XY;
         let ann = chart
@@ -217,7 +275,7 @@ impl Diagram<'_> {
                 [r, g, bl, r].map(|p| (p[0], p[1])),
                 tri.stroke_width(1),
             ))
-            .map_err(e)?;
+            .map_err(draw_err)?;
         if text {
             ann.label("sRGB gamut").legend(move |(x, y)| {
                 PathElement::new(vec![(x, y), (x + 20, y)], tri.stroke_width(1))
@@ -226,36 +284,34 @@ impl Diagram<'_> {
         let w = (D65_WHITE_XY[0], D65_WHITE_XY[1]);
         let ann = chart
             .draw_series(std::iter::once(Cross::new(w, 6, BLACK.stroke_width(2))))
-            .map_err(e)?;
+            .map_err(draw_err)?;
         if text {
             ann.label("D65 white point")
                 .legend(|(x, y)| Cross::new((x + 10, y), 5, BLACK.stroke_width(2)));
         }
+        Ok(())
+    }
 
-        // The given points, each in its own colour, outlined.
+    /// The named points, each in its palette colour and outlined, in the
+    /// legend when `text`.
+    fn named_points<DB: DrawingBackend>(
+        &self,
+        chart: &mut XyChart<'_, DB>,
+        text: bool,
+    ) -> DrawResult {
         for (i, (name, xy)) in self.points.iter().enumerate() {
             let col = palette(i);
             let p = (xy[0], xy[1]);
             let ann = chart
                 .draw_series(std::iter::once(Circle::new(p, 6, col.filled())))
-                .map_err(e)?;
+                .map_err(draw_err)?;
             if text {
                 ann.label(name.as_str())
                     .legend(move |(x, y)| Circle::new((x + 10, y), 5, col.filled()));
             }
             chart
                 .draw_series(std::iter::once(Circle::new(p, 6, BLACK.stroke_width(1))))
-                .map_err(e)?;
-        }
-        if text {
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperRight)
-                .background_style(WHITE.mix(0.9))
-                .border_style(BLACK)
-                .label_font((font::FAMILY, 13))
-                .draw()
-                .map_err(e)?;
+                .map_err(draw_err)?;
         }
         Ok(())
     }

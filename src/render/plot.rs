@@ -25,6 +25,7 @@ use crate::fit::FitReport;
 use crate::render::font;
 use crate::render::image::encode_png_rgb8;
 use crate::{Error, Result, SampleSet};
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -592,35 +593,37 @@ impl Figure for PolarFigure<'_> {
     }
 }
 
-impl PolarFigure<'_> {
-    fn draw_panel<DB: DrawingBackend>(
-        &self,
-        s: &PolarSlice,
-        area: &DrawingArea<DB, Shift>,
-        text: bool,
-    ) -> Result<(), String> {
-        let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
-        let (title, plot) = area.split_vertically(if text { 26 } else { 4 });
-        if text {
-            title
-                .draw_text(
-                    &format!("θi = {:.1}°", s.theta_i.to_degrees()),
-                    &TextStyle::from((font::FAMILY, 16).into_font())
-                        .color(&BLACK)
-                        .pos(Pos::new(HPos::Center, VPos::Center)),
-                    (i32::try_from(title.dim_in_pixel().0 / 2).unwrap_or(0), 13),
-                )
-                .map_err(e)?;
-        }
-        let inner = plot.margin(4, 10, 10, 10);
-        let (w, h) = inner.dim_in_pixel();
-        let (w, h) = (f64::from(w.max(1)), f64::from(h.max(1)));
-        let px = (w / 2.2).min(h / 1.16);
-        let xr = w / px / 2.0;
-        let y0 = -0.08;
-        let mut chart = ChartBuilder::on(&inner)
-            .build_cartesian_2d(-xr..xr, y0..y0 + h / px)
-            .map_err(e)?;
+/// A chart with linear x and y axes.
+pub(crate) type XyChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// The result of one drawing step: plotters' errors as text.
+pub(crate) type DrawResult = Result<(), String>;
+
+/// A plotters drawing error as text.
+pub(crate) fn draw_err<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> String {
+    e.to_string()
+}
+
+/// The point at signed view angle `th` and normalised radius `rho` of a
+/// polar panel (the normal pointing up).
+fn polar_pos(th: f64, rho: f64) -> (f64, f64) {
+    (rho * th.sin(), rho * th.cos())
+}
+
+/// How a polar panel maps R to a radius in [0, 1] (the outer ring).
+#[derive(Debug, Clone, Copy)]
+struct PolarRadius {
+    /// Linear or log radius.
+    scale: PolarScale,
+    /// The R at the outer ring.
+    rmax: f64,
+    /// The R at the centre of a log panel (3 decades under `rmax`).
+    floor: f64,
+}
+
+impl PolarRadius {
+    /// The radius scale of slice `s`.
+    fn of_slice(s: &PolarSlice, scale: PolarScale) -> Self {
         // Framed by the data (its points and its own curve) where there is
         // any, so one runaway fit does not flatten the plot; fits beyond it
         // are clipped at the outer ring.
@@ -638,91 +641,161 @@ impl PolarFigure<'_> {
             rmax = max_of(&mut s.curves.iter().flat_map(|c| c.1.iter().map(|p| p.1)));
         }
         let rmax = if rmax > 0.0 { rmax * 1.05 } else { 1.0 };
-        let floor = rmax * 1e-3;
-        let scale = self.scale;
-        let radius = move |r: f64| -> f64 {
-            let r = if r.is_finite() { r.max(0.0) } else { 0.0 };
-            match scale {
-                PolarScale::Linear => (r / rmax).min(1.0),
-                PolarScale::Log => ((r / floor).max(1.0).log10() / (rmax / floor).log10()).min(1.0),
-            }
-        };
-        let pos = move |th: f64, rho: f64| (rho * th.sin(), rho * th.cos());
-        let grid = RGBColor(200, 200, 200);
-        for k in 1..=4 {
-            let rho = f64::from(k) / 4.0;
-            let arc: Vec<(f64, f64)> = (-90..=90)
-                .map(|d| pos(f64::from(d).to_radians(), rho))
-                .collect();
-            chart
-                .draw_series(LineSeries::new(arc, grid.stroke_width(1)))
-                .map_err(e)?;
+        PolarRadius {
+            scale,
+            rmax,
+            floor: rmax * 1e-3,
         }
-        for d in (-90..=90).step_by(30) {
-            let th = f64::from(d).to_radians();
-            chart
-                .draw_series(LineSeries::new(
-                    vec![(0.0, 0.0), pos(th, 1.0)],
-                    grid.stroke_width(1),
-                ))
-                .map_err(e)?;
+    }
+
+    /// The radius of value `r` (non-finite and negative values at the
+    /// centre, values beyond `rmax` on the outer ring).
+    fn radius(&self, r: f64) -> f64 {
+        let (rmax, floor) = (self.rmax, self.floor);
+        let r = if r.is_finite() { r.max(0.0) } else { 0.0 };
+        match self.scale {
+            PolarScale::Linear => (r / rmax).min(1.0),
+            PolarScale::Log => ((r / floor).max(1.0).log10() / (rmax / floor).log10()).min(1.0),
         }
-        // The light (−θi) and its mirror direction (+θi).
-        let light = RGBColor(245, 200, 20);
-        chart
-            .draw_series(LineSeries::new(
-                vec![(0.0, 0.0), pos(-s.theta_i, 1.05)],
-                light.stroke_width(2),
-            ))
-            .map_err(e)?;
-        chart
-            .draw_series(LineSeries::new(
-                vec![(0.0, 0.0), pos(s.theta_i.min(FRAC_PI_2), 1.0)],
-                light.mix(0.35).stroke_width(1),
-            ))
-            .map_err(e)?;
-        // Fits first, the best on top; then the data's curve and points.
-        let mut ci = 0;
-        type Line = (RGBColor, Vec<(f64, f64)>, bool);
-        let lines: Vec<Line> = s
-            .curves
-            .iter()
-            .map(|(label, pts)| {
-                let col = curve_colour(label, &mut ci);
-                let line = pts.iter().map(|&(th, r)| pos(th, radius(r))).collect();
-                (col, line, label == "data")
-            })
-            .collect();
-        let (data_lines, mut fit_lines): (Vec<_>, Vec<_>) = lines.into_iter().partition(|l| l.2);
-        fit_lines.reverse();
-        for (col, line, is_data) in fit_lines.into_iter().chain(data_lines) {
-            // The data's thin line on top of broad fits keeps both visible
-            // where a fit matches.
-            let width = if is_data { 1 } else { 3 };
-            chart
-                .draw_series(LineSeries::new(line, col.stroke_width(width)))
-                .map_err(e)?;
+    }
+
+    /// The point of value `r` at signed view angle `th`.
+    fn pos(&self, th: f64, r: f64) -> (f64, f64) {
+        polar_pos(th, self.radius(r))
+    }
+}
+
+impl PolarFigure<'_> {
+    /// Draws slice `s` into `area`: its title (when `text`), the polar grid,
+    /// the light, the curves and points, and the outer ring's value.
+    fn draw_panel<DB: DrawingBackend>(
+        &self,
+        s: &PolarSlice,
+        area: &DrawingArea<DB, Shift>,
+        text: bool,
+    ) -> DrawResult {
+        let (title, plot) = area.split_vertically(if text { 26 } else { 4 });
+        if text {
+            title
+                .draw_text(
+                    &format!("θi = {:.1}°", s.theta_i.to_degrees()),
+                    &TextStyle::from((font::FAMILY, 16).into_font())
+                        .color(&BLACK)
+                        .pos(Pos::new(HPos::Center, VPos::Center)),
+                    (i32::try_from(title.dim_in_pixel().0 / 2).unwrap_or(0), 13),
+                )
+                .map_err(draw_err)?;
         }
-        chart
-            .draw_series(
-                s.data
-                    .iter()
-                    .map(|&(th, r)| Circle::new(pos(th, radius(r)), 2, BLACK.filled())),
-            )
-            .map_err(e)?;
+        let inner = plot.margin(4, 10, 10, 10);
+        let (w, h) = inner.dim_in_pixel();
+        let (w, h) = (f64::from(w.max(1)), f64::from(h.max(1)));
+        let px = (w / 2.2).min(h / 1.16);
+        let xr = w / px / 2.0;
+        let y0 = -0.08;
+        let mut chart = ChartBuilder::on(&inner)
+            .build_cartesian_2d(-xr..xr, y0..y0 + h / px)
+            .map_err(draw_err)?;
+        let radius = PolarRadius::of_slice(s, self.scale);
+        draw_polar_grid(&mut chart)?;
+        draw_light(&mut chart, s.theta_i)?;
+        draw_slice_curves(&mut chart, s, &radius)?;
         if text {
             chart
                 .draw_series(std::iter::once(Text::new(
-                    format!("outer ring: R = {rmax:.3e} (larger values clipped)"),
+                    format!(
+                        "outer ring: R = {:.3e} (larger values clipped)",
+                        radius.rmax
+                    ),
                     (-xr + 0.02, y0 + 0.02),
                     TextStyle::from((font::FAMILY, 12).into_font())
                         .color(&RGBColor(90, 90, 90))
                         .pos(Pos::new(HPos::Left, VPos::Bottom)),
                 )))
-                .map_err(e)?;
+                .map_err(draw_err)?;
         }
         Ok(())
     }
+}
+
+/// The polar grid: rings at a quarter of the radius apart, spokes every 30°.
+fn draw_polar_grid<DB: DrawingBackend>(chart: &mut XyChart<'_, DB>) -> DrawResult {
+    let grid = RGBColor(200, 200, 200);
+    for k in 1..=4 {
+        let rho = f64::from(k) / 4.0;
+        let arc: Vec<(f64, f64)> = (-90..=90)
+            .map(|d| polar_pos(f64::from(d).to_radians(), rho))
+            .collect();
+        chart
+            .draw_series(LineSeries::new(arc, grid.stroke_width(1)))
+            .map_err(draw_err)?;
+    }
+    for d in (-90..=90).step_by(30) {
+        let th = f64::from(d).to_radians();
+        chart
+            .draw_series(LineSeries::new(
+                vec![(0.0, 0.0), polar_pos(th, 1.0)],
+                grid.stroke_width(1),
+            ))
+            .map_err(draw_err)?;
+    }
+    Ok(())
+}
+
+/// The light at incidence `theta_i` and its mirror direction.
+fn draw_light<DB: DrawingBackend>(chart: &mut XyChart<'_, DB>, theta_i: f64) -> DrawResult {
+    // The light (−θi) and its mirror direction (+θi).
+    let light = RGBColor(245, 200, 20);
+    chart
+        .draw_series(LineSeries::new(
+            vec![(0.0, 0.0), polar_pos(-theta_i, 1.05)],
+            light.stroke_width(2),
+        ))
+        .map_err(draw_err)?;
+    chart
+        .draw_series(LineSeries::new(
+            vec![(0.0, 0.0), polar_pos(theta_i.min(FRAC_PI_2), 1.0)],
+            light.mix(0.35).stroke_width(1),
+        ))
+        .map_err(draw_err)?;
+    Ok(())
+}
+
+/// The curves of slice `s` and its data points, radii by `radius`.
+fn draw_slice_curves<DB: DrawingBackend>(
+    chart: &mut XyChart<'_, DB>,
+    s: &PolarSlice,
+    radius: &PolarRadius,
+) -> DrawResult {
+    // Fits first, the best on top; then the data's curve and points.
+    let mut ci = 0;
+    type Line = (RGBColor, Vec<(f64, f64)>, bool);
+    let lines: Vec<Line> = s
+        .curves
+        .iter()
+        .map(|(label, pts)| {
+            let col = curve_colour(label, &mut ci);
+            let line = pts.iter().map(|&(th, r)| radius.pos(th, r)).collect();
+            (col, line, label == "data")
+        })
+        .collect();
+    let (data_lines, mut fit_lines): (Vec<_>, Vec<_>) = lines.into_iter().partition(|l| l.2);
+    fit_lines.reverse();
+    for (col, line, is_data) in fit_lines.into_iter().chain(data_lines) {
+        // The data's thin line on top of broad fits keeps both visible
+        // where a fit matches.
+        let width = if is_data { 1 } else { 3 };
+        chart
+            .draw_series(LineSeries::new(line, col.stroke_width(width)))
+            .map_err(draw_err)?;
+    }
+    chart
+        .draw_series(
+            s.data
+                .iter()
+                .map(|&(th, r)| Circle::new(radius.pos(th, r), 2, BLACK.filled())),
+        )
+        .map_err(draw_err)?;
+    Ok(())
 }
 
 /// Draws `slices` as polar plots (two per row, a legend under them) to `STEM.svg` and `STEM.png`.

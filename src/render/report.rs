@@ -319,6 +319,41 @@ pub fn write_compare_report_with(
     opts: &ReportOptions,
     progress: &mut dyn FnMut(usize, usize, &str),
 ) -> Result<PathBuf> {
+    check_report(dir, data, tabulated, reports, opts)?;
+    let order = rank_order(reports);
+    let spectral = matches!(data.channels(), Channels::Spectral(_));
+    let total = 5 + reports.len() + usize::from(tabulated.is_some()) + usize::from(spectral);
+    let mut steps = Steps {
+        done: 0,
+        total,
+        progress,
+    };
+    let report = Report {
+        dir,
+        data,
+        tabulated,
+        opts,
+        ranked: order.iter().map(|&i| reports[i].clone()).collect(),
+        spectral,
+    };
+    let angles = report.write_plots(&mut steps)?;
+    let spheres = report.render_spheres(&mut steps);
+    let exposure = report.write_spheres(&spheres)?;
+    #[cfg(feature = "json")]
+    report.write_json()?;
+    report.write_documents(&spheres, exposure, &angles, &mut steps)
+}
+
+/// Checks the inputs of [`write_compare_report_with`] and creates `dir`:
+/// [`Error::Data`] without fits or for a 0 sphere size, [`Error::Exists`]
+/// when, without `opts.force`, any output exists.
+fn check_report(
+    dir: &Path,
+    data: &SampleSet,
+    tabulated: Option<&dyn Brdf>,
+    reports: &[FitReport],
+    opts: &ReportOptions,
+) -> Result<()> {
     if reports.is_empty() {
         return Err(Error::Data(
             "a compare report needs at least one fit".into(),
@@ -327,9 +362,8 @@ pub fn write_compare_report_with(
     if opts.sphere_size == 0 {
         return Err(Error::Data("sphere size must be at least 1 pixel".into()));
     }
-    let force = opts.force;
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-    if !force {
+    if !opts.force {
         let spectral = matches!(data.channels(), Channels::Spectral(_));
         if let Some(p) = report_files(dir, reports, tabulated.is_some(), spectral, opts)
             .into_iter()
@@ -338,140 +372,206 @@ pub fn write_compare_report_with(
             return Err(Error::Exists(p));
         }
     }
-    let order = rank_order(reports);
-    let spectral = matches!(data.channels(), Channels::Spectral(_));
-    let total = 5 + reports.len() + usize::from(tabulated.is_some()) + usize::from(spectral);
-    let mut done = 0;
-    let mut step = |what: &str, done: &mut usize| {
-        *done += 1;
-        progress(*done, total, what);
-    };
+    Ok(())
+}
 
-    // Plots.
-    let ranked: Vec<FitReport> = order.iter().map(|&i| reports[i].clone()).collect();
-    error_vs_time(&ranked, &dir.join("error_vs_time"), force)?;
-    step("error against run time", &mut done);
-    final_error_vs_time(&ranked, &dir.join("final_error_vs_time"), force)?;
-    step("final error against run time", &mut done);
-    let angles = slice_angles(data, opts.slices);
-    let fits: Vec<(String, &dyn Brdf)> = ranked
-        .iter()
-        .enumerate()
-        .map(|(k, r)| (format!("{}. {}", k + 1, fit_label(r)), r.material.as_brdf()))
-        .collect();
-    let slices = incidence_plane_slices(data, tabulated, &fits, &angles);
-    polar_slices(
-        &slices,
-        PolarScale::Linear,
-        &dir.join("polar_slices"),
-        force,
-    )?;
-    step("polar slices", &mut done);
-    polar_slices(
-        &slices,
-        PolarScale::Log,
-        &dir.join("polar_slices_log"),
-        force,
-    )?;
-    step("polar slices (log)", &mut done);
+/// The report's progress: pictures finished out of `total`, each passed on
+/// to the caller's callback.
+struct Steps<'p> {
+    /// Steps finished so far.
+    done: usize,
+    /// Steps in all.
+    total: usize,
+    /// The caller's `progress(done, total, what)`.
+    progress: &'p mut dyn FnMut(usize, usize, &str),
+}
 
-    // Spheres.
-    let sopts = SphereOptions {
-        size: opts.sphere_size,
-        supersample: opts.supersample.max(1),
-        ..SphereOptions::default()
-    };
-    let mut spheres: Vec<Rendered> = Vec::new();
-    if let Some(t) = tabulated {
-        let dopts = SphereOptions {
-            supersample: opts.data_supersample.max(1),
-            ..sopts.clone()
-        };
-        // A spectral table through the matching functions, one evaluation
-        // per band (it is linear in λ between them).
-        let img = if spectral {
-            render_spectral_sphere(t, &dopts, &SpectralRgb::for_channels(data.channels()))
-        } else {
-            render_brdf_sphere(t, &dopts)
-        };
-        spheres.push(Rendered {
-            stem: "sphere_data".into(),
-            label: "data".into(),
-            img,
-        });
-        step("data sphere", &mut done);
+impl Steps<'_> {
+    /// Marks the step `what` finished.
+    fn step(&mut self, what: &str) {
+        self.done += 1;
+        (self.progress)(self.done, self.total, what);
     }
-    let stems = sphere_stems(&ranked.iter().collect::<Vec<_>>());
-    for (k, (r, stem)) in ranked.iter().zip(stems).enumerate() {
-        spheres.push(Rendered {
-            stem,
-            label: format!("{}. {}", k + 1, fit_label(r)),
-            img: render_material_sphere(&r.material, &sopts),
-        });
-        step(&format!("sphere of {}", fit_label(r)), &mut done);
-    }
-    let exposure = auto_exposure(&spheres[0].img);
-    for s in &spheres {
-        s.img
-            .scaled(exposure)
-            .write_png(&dir.join(format!("{}.png", s.stem)), force)?;
-        #[cfg(feature = "exr")]
-        s.img
-            .write_exr(&dir.join(format!("{}.exr", s.stem)), force)?;
-    }
-    let labels: Vec<String> = spheres.iter().map(|s| s.label.clone()).collect();
-    let gopts = GridOptions {
-        columns: 4,
-        gap: 6,
-        label_height: 24,
-        ..GridOptions::default()
-    };
-    let exposed: Vec<Image> = spheres.iter().map(|s| s.img.scaled(exposure)).collect();
-    let refs: Vec<&Image> = exposed.iter().collect();
-    grid(&refs, Some(&labels), &gopts)?.write_png(&dir.join("spheres.png"), force)?;
-    #[cfg(feature = "exr")]
-    {
-        let refs: Vec<&Image> = spheres.iter().map(|s| &s.img).collect();
-        grid(&refs, None, &gopts)?.write_exr(&dir.join("spheres.exr"), force)?;
-    }
+}
 
-    #[cfg(feature = "json")]
-    {
-        let json = serde_json::to_string_pretty(&ranked)
-            .map_err(|e| Error::Data(format!("fit reports as JSON: {e}")))?;
-        crate::io::write_new_bytes(&dir.join("fits.json"), force, json.as_bytes())?;
-    }
+/// What every part of the report is written from.
+struct Report<'a> {
+    /// The output directory.
+    dir: &'a Path,
+    /// The fitted samples.
+    data: &'a SampleSet,
+    /// The data as a BRDF, when it is a measured table.
+    tabulated: Option<&'a dyn Brdf>,
+    /// The report's options.
+    opts: &'a ReportOptions,
+    /// The fits in rank order, best first.
+    ranked: Vec<FitReport>,
+    /// Whether the data is spectral.
+    spectral: bool,
+}
 
-    // The documents.
-    let doc = Doc {
-        data,
-        tabulated: tabulated.is_some(),
-        ranked: &ranked,
-        spheres: &spheres,
-        exposure,
-        angles: &angles,
-        source: opts.source.as_deref(),
-        data_note: opts.data_note.as_deref(),
-        colours: coefficient_colours(data, &ranked),
-    };
-    if !doc.colours.is_empty() {
-        write_colours_image(&doc.colours, &dir.join("colours.png"), force)?;
-    }
-    if spectral {
-        chromaticity_diagram(
-            &chromaticity_points(&doc.colours),
-            &dir.join("chromaticity"),
+impl Report<'_> {
+    /// Writes the error-against-time plots and the polar slices; returns
+    /// the slices' incidence angles (radians).
+    fn write_plots(&self, steps: &mut Steps<'_>) -> Result<Vec<f64>> {
+        let (dir, force) = (self.dir, self.opts.force);
+        let ranked = &self.ranked;
+        // Plots.
+        error_vs_time(ranked, &dir.join("error_vs_time"), force)?;
+        steps.step("error against run time");
+        final_error_vs_time(ranked, &dir.join("final_error_vs_time"), force)?;
+        steps.step("final error against run time");
+        let angles = slice_angles(self.data, self.opts.slices);
+        let fits: Vec<(String, &dyn Brdf)> = ranked
+            .iter()
+            .enumerate()
+            .map(|(k, r)| (format!("{}. {}", k + 1, fit_label(r)), r.material.as_brdf()))
+            .collect();
+        let slices = incidence_plane_slices(self.data, self.tabulated, &fits, &angles);
+        polar_slices(
+            &slices,
+            PolarScale::Linear,
+            &dir.join("polar_slices"),
             force,
         )?;
-        step("chromaticity diagram", &mut done);
+        steps.step("polar slices");
+        polar_slices(
+            &slices,
+            PolarScale::Log,
+            &dir.join("polar_slices_log"),
+            force,
+        )?;
+        steps.step("polar slices (log)");
+        Ok(angles)
     }
-    let md_path = dir.join("report.md");
-    crate::io::write_new_bytes(&md_path, force, doc.markdown().as_bytes())?;
-    if opts.html {
-        crate::io::write_new_bytes(&dir.join("report.html"), force, doc.html().as_bytes())?;
+
+    /// Renders the spheres: the data's own (when tabulated), then each fit
+    /// by rank.
+    fn render_spheres(&self, steps: &mut Steps<'_>) -> Vec<Rendered> {
+        let opts = self.opts;
+        // Spheres.
+        let sopts = SphereOptions {
+            size: opts.sphere_size,
+            supersample: opts.supersample.max(1),
+            ..SphereOptions::default()
+        };
+        let mut spheres: Vec<Rendered> = Vec::new();
+        if let Some(t) = self.tabulated {
+            let dopts = SphereOptions {
+                supersample: opts.data_supersample.max(1),
+                ..sopts.clone()
+            };
+            // A spectral table through the matching functions, one evaluation
+            // per band (it is linear in λ between them).
+            let img = if self.spectral {
+                render_spectral_sphere(t, &dopts, &SpectralRgb::for_channels(self.data.channels()))
+            } else {
+                render_brdf_sphere(t, &dopts)
+            };
+            spheres.push(Rendered {
+                stem: "sphere_data".into(),
+                label: "data".into(),
+                img,
+            });
+            steps.step("data sphere");
+        }
+        let stems = sphere_stems(&self.ranked.iter().collect::<Vec<_>>());
+        for (k, (r, stem)) in self.ranked.iter().zip(stems).enumerate() {
+            spheres.push(Rendered {
+                stem,
+                label: format!("{}. {}", k + 1, fit_label(r)),
+                img: render_material_sphere(&r.material, &sopts),
+            });
+            steps.step(&format!("sphere of {}", fit_label(r)));
+        }
+        spheres
     }
-    step("report", &mut done);
-    Ok(md_path)
+
+    /// Writes each sphere and the labelled grid of them (PNG exposed, EXR
+    /// linear); returns the PNG exposure, chosen from the first sphere.
+    fn write_spheres(&self, spheres: &[Rendered]) -> Result<f64> {
+        let (dir, force) = (self.dir, self.opts.force);
+        let exposure = auto_exposure(&spheres[0].img);
+        for s in spheres {
+            s.img
+                .scaled(exposure)
+                .write_png(&dir.join(format!("{}.png", s.stem)), force)?;
+            #[cfg(feature = "exr")]
+            s.img
+                .write_exr(&dir.join(format!("{}.exr", s.stem)), force)?;
+        }
+        let labels: Vec<String> = spheres.iter().map(|s| s.label.clone()).collect();
+        let gopts = GridOptions {
+            columns: 4,
+            gap: 6,
+            label_height: 24,
+            ..GridOptions::default()
+        };
+        let exposed: Vec<Image> = spheres.iter().map(|s| s.img.scaled(exposure)).collect();
+        let refs: Vec<&Image> = exposed.iter().collect();
+        grid(&refs, Some(&labels), &gopts)?.write_png(&dir.join("spheres.png"), force)?;
+        #[cfg(feature = "exr")]
+        {
+            let refs: Vec<&Image> = spheres.iter().map(|s| &s.img).collect();
+            grid(&refs, None, &gopts)?.write_exr(&dir.join("spheres.exr"), force)?;
+        }
+        Ok(exposure)
+    }
+
+    /// Writes `fits.json`, the ranked fit reports.
+    #[cfg(feature = "json")]
+    fn write_json(&self) -> Result<()> {
+        let json = serde_json::to_string_pretty(&self.ranked)
+            .map_err(|e| Error::Data(format!("fit reports as JSON: {e}")))?;
+        crate::io::write_new_bytes(
+            &self.dir.join("fits.json"),
+            self.opts.force,
+            json.as_bytes(),
+        )
+    }
+
+    /// Writes the coefficient colours and chromaticity diagram (spectral
+    /// data), then `report.md` and `report.html`; returns the path of
+    /// `report.md`.
+    fn write_documents(
+        &self,
+        spheres: &[Rendered],
+        exposure: f64,
+        angles: &[f64],
+        steps: &mut Steps<'_>,
+    ) -> Result<PathBuf> {
+        let (dir, force, opts) = (self.dir, self.opts.force, self.opts);
+        // The documents.
+        let doc = Doc {
+            data: self.data,
+            tabulated: self.tabulated.is_some(),
+            ranked: &self.ranked,
+            spheres,
+            exposure,
+            angles,
+            source: opts.source.as_deref(),
+            data_note: opts.data_note.as_deref(),
+            colours: coefficient_colours(self.data, &self.ranked),
+        };
+        if !doc.colours.is_empty() {
+            write_colours_image(&doc.colours, &dir.join("colours.png"), force)?;
+        }
+        if self.spectral {
+            chromaticity_diagram(
+                &chromaticity_points(&doc.colours),
+                &dir.join("chromaticity"),
+                force,
+            )?;
+            steps.step("chromaticity diagram");
+        }
+        let md_path = dir.join("report.md");
+        crate::io::write_new_bytes(&md_path, force, doc.markdown().as_bytes())?;
+        if opts.html {
+            crate::io::write_new_bytes(&dir.join("report.html"), force, doc.html().as_bytes())?;
+        }
+        steps.step("report");
+        Ok(md_path)
+    }
 }
 
 struct Doc<'a> {
@@ -826,8 +926,28 @@ impl Doc<'_> {
         s
     }
 
+    /// The HTML report.
     fn html(&self) -> String {
         let mut s = String::new();
+        self.html_head(&mut s);
+        let _ = writeln!(s, "<h2>Fits</h2>\n<table><tr>");
+        html_table_rows(&mut s, &HEADERS, self.rows());
+        let _ = writeln!(s, "</table>\n<p>Rank by metric RMSE. RMSE and max abs error are on R in 1/sr; relative RMSE is RMSE over the RMS of the data.</p>");
+        if let Some((head, rows)) = self.energy_rows() {
+            let _ = writeln!(s, "<h2>Energy</h2>\n<table><tr>");
+            html_table_rows(&mut s, &head, rows);
+            let _ = writeln!(s, "</table>\n<p>{}</p>", html_escape(&self.energy_text()));
+        }
+        self.html_plots(&mut s);
+        self.html_spheres(&mut s);
+        self.html_colours(&mut s);
+        self.html_notes(&mut s);
+        let _ = writeln!(s, "</body></html>");
+        s
+    }
+
+    /// The HTML report's head, title and summary.
+    fn html_head(&self, s: &mut String) {
         let _ = writeln!(
             s,
             "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>brdfkit compare report</title>\n<style>body{{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em}}table{{border-collapse:collapse}}td,th{{border:1px solid #ccc;padding:3px 8px;text-align:left}}th{{background:#f2f2f2}}img{{max-width:100%}}</style></head><body>"
@@ -836,34 +956,10 @@ impl Doc<'_> {
         for l in self.summary() {
             let _ = writeln!(s, "<p>{}</p>", html_escape(&l.replace('`', "")));
         }
-        let _ = writeln!(s, "<h2>Fits</h2>\n<table><tr>");
-        for h in HEADERS {
-            let _ = write!(s, "<th>{}</th>", html_escape(h));
-        }
-        let _ = writeln!(s, "</tr>");
-        for row in self.rows() {
-            let _ = write!(s, "<tr>");
-            for c in row {
-                let _ = write!(s, "<td>{}</td>", html_escape(&c));
-            }
-            let _ = writeln!(s, "</tr>");
-        }
-        let _ = writeln!(s, "</table>\n<p>Rank by metric RMSE. RMSE and max abs error are on R in 1/sr; relative RMSE is RMSE over the RMS of the data.</p>");
-        if let Some((head, rows)) = self.energy_rows() {
-            let _ = writeln!(s, "<h2>Energy</h2>\n<table><tr>");
-            for h in &head {
-                let _ = write!(s, "<th>{}</th>", html_escape(h));
-            }
-            let _ = writeln!(s, "</tr>");
-            for row in rows {
-                let _ = write!(s, "<tr>");
-                for c in row {
-                    let _ = write!(s, "<td>{}</td>", html_escape(&c));
-                }
-                let _ = writeln!(s, "</tr>");
-            }
-            let _ = writeln!(s, "</table>\n<p>{}</p>", html_escape(&self.energy_text()));
-        }
+    }
+
+    /// The HTML sections of the error plots and the polar slices.
+    fn html_plots(&self, s: &mut String) {
         let _ = writeln!(s, "<h2>Error against run time</h2>");
         let _ = writeln!(
             s,
@@ -887,6 +983,11 @@ impl Doc<'_> {
             s,
             "<p><img src=\"polar_slices_log.svg\" alt=\"polar slices, log radius\"></p>"
         );
+    }
+
+    /// The HTML section of the spheres: the text, the grid and each
+    /// sphere's files.
+    fn html_spheres(&self, s: &mut String) {
         let _ = writeln!(
             s,
             "<h2>Spheres</h2>\n<p>{}</p>",
@@ -905,6 +1006,10 @@ impl Doc<'_> {
             let _ = writeln!(s, "</li>");
         }
         let _ = writeln!(s, "</ul>");
+    }
+
+    /// The HTML section of the coefficient colours (spectral data only).
+    fn html_colours(&self, s: &mut String) {
         if !self.colours.is_empty() {
             let _ = writeln!(s, "<h2>Colours of the fitted coefficients</h2>\n<p>Reflectance spectra ρd(λ), ρs(λ) under D65 as sRGB.</p>\n<table><tr><th>fit</th><th>ρd</th><th>ρs</th></tr>");
             let swatch = |c: &ColourSummary| {
@@ -929,6 +1034,10 @@ impl Doc<'_> {
                 "<p><img src=\"chromaticity.svg\" alt=\"chromaticity diagram\"></p>\n<p>The CIE 1931 xy chromaticities of the coefficients above, with the spectral locus, the sRGB gamut and the D65 white point (<a href=\"chromaticity.png\">PNG</a>).</p>"
             );
         }
+    }
+
+    /// The HTML section of the notes, when there are any.
+    fn html_notes(&self, s: &mut String) {
         let notes = self.notes();
         if !notes.is_empty() {
             let _ = writeln!(s, "<h2>Notes</h2><ul>");
@@ -937,7 +1046,25 @@ impl Doc<'_> {
             }
             let _ = writeln!(s, "</ul>");
         }
-        let _ = writeln!(s, "</body></html>");
-        s
+    }
+}
+
+/// The header cells of an HTML table (after its opening `<table><tr>`) and
+/// its rows, escaped; the caller closes the table.
+fn html_table_rows<H: AsRef<str>, R: IntoIterator<Item = String>>(
+    s: &mut String,
+    head: &[H],
+    rows: impl IntoIterator<Item = R>,
+) {
+    for h in head {
+        let _ = write!(s, "<th>{}</th>", html_escape(h.as_ref()));
+    }
+    let _ = writeln!(s, "</tr>");
+    for row in rows {
+        let _ = write!(s, "<tr>");
+        for c in row {
+            let _ = write!(s, "<td>{}</td>", html_escape(&c));
+        }
+        let _ = writeln!(s, "</tr>");
     }
 }

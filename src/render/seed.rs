@@ -226,22 +226,48 @@ fn key_dir() -> DVec3 {
 /// ρd = 0.35 under I_a = 0.5) so the sphere's outline stays visible.
 #[must_use]
 pub fn seed_figure_set() -> Vec<SeedFigure> {
-    let steps = [0.1, 0.3, 0.5, 0.7, 0.9];
+    let base = specular_scene();
+    vec![
+        ambient_row(),
+        diffuse_row(),
+        specular_coefficient_row(&base),
+        specular_exponent_row(&base),
+        phong_row(),
+        lobe_row(base),
+    ]
+}
+
+/// The coefficients of the rising rows, left to right.
+const STEPS: [f64; 5] = [0.1, 0.3, 0.5, 0.7, 0.9];
+
+/// The lighting of the specular rows: a dim ambient and the white key light.
+fn specular_scene() -> SeedScene {
     let key = SeedLight::white(key_dir(), 1.0);
-    let mut figs = Vec::new();
-    figs.push(SeedFigure {
+    SeedScene {
+        ambient: [0.5; 3],
+        lights: vec![key],
+    }
+}
+
+/// Row 1: ambient light only, ρa rising.
+fn ambient_row() -> SeedFigure {
+    SeedFigure {
         name: "seed_1_ambient",
         title: "Ambient light only: ambient coefficient ρa rising left to right",
         scene: SeedScene {
             ambient: [1.0; 3],
             lights: Vec::new(),
         },
-        spheres: steps
+        spheres: STEPS
             .iter()
             .map(|&a| (SeedMaterial::grey(a, 0.0, 0.0, 1.0), format!("ρa = {a}")))
             .collect(),
-    });
-    figs.push(SeedFigure {
+    }
+}
+
+/// Row 2: diffuse light only, ρd rising.
+fn diffuse_row() -> SeedFigure {
+    SeedFigure {
         name: "seed_2_diffuse",
         title: "Diffuse light only: diffuse coefficient ρd rising left to right",
         scene: SeedScene {
@@ -252,25 +278,29 @@ pub fn seed_figure_set() -> Vec<SeedFigure> {
                 specular: [0.0; 3],
             }],
         },
-        spheres: steps
+        spheres: STEPS
             .iter()
             .map(|&d| (SeedMaterial::grey(0.0, d, 0.0, 1.0), format!("ρd = {d}")))
             .collect(),
-    });
-    let base = SeedScene {
-        ambient: [0.5; 3],
-        lights: vec![key],
-    };
-    figs.push(SeedFigure {
+    }
+}
+
+/// Row 3: ρs rising under `base`.
+fn specular_coefficient_row(base: &SeedScene) -> SeedFigure {
+    SeedFigure {
         name: "seed_3_specular_coefficient",
         title: "Specular coefficient ρs rising left to right (f = 20)",
         scene: base.clone(),
-        spheres: steps
+        spheres: STEPS
             .iter()
             .map(|&s| (SeedMaterial::grey(0.2, 0.35, s, 20.0), format!("ρs = {s}")))
             .collect(),
-    });
-    figs.push(SeedFigure {
+    }
+}
+
+/// Row 4: the exponent f falling under `base`.
+fn specular_exponent_row(base: &SeedScene) -> SeedFigure {
+    SeedFigure {
         name: "seed_4_specular_exponent",
         title: "Specular exponent f falling left to right (ρs = 0.7)",
         scene: base.clone(),
@@ -278,20 +308,27 @@ pub fn seed_figure_set() -> Vec<SeedFigure> {
             .iter()
             .map(|&f| (SeedMaterial::grey(0.2, 0.35, 0.7, f), format!("f = {f}")))
             .collect(),
-    });
-    let coloured = |name: &str, d: [f64; 3], s: [f64; 3], f: f64| {
-        (
-            SeedMaterial {
-                rho_a: d.map(|x| 0.5 * x),
-                rho_d: d,
-                rho_s: s,
-                f,
-                lobe: Lobe::Mirror,
-            },
-            name.to_string(),
-        )
-    };
-    figs.push(SeedFigure {
+    }
+}
+
+/// A coloured mirror-lobe material named `name`: diffuse `d` (ambient half
+/// of it), specular `s`, exponent `f`.
+fn coloured(name: &str, d: [f64; 3], s: [f64; 3], f: f64) -> (SeedMaterial, String) {
+    (
+        SeedMaterial {
+            rho_a: d.map(|x| 0.5 * x),
+            rho_d: d,
+            rho_s: s,
+            f,
+            lobe: Lobe::Mirror,
+        },
+        name.to_string(),
+    )
+}
+
+/// Row 5: the full Phong model in colour under two lights.
+fn phong_row() -> SeedFigure {
+    SeedFigure {
         name: "seed_5_phong",
         title: "The full Phong model in colour: ambient + diffuse + specular, two lights",
         scene: SeedScene {
@@ -312,29 +349,35 @@ pub fn seed_figure_set() -> Vec<SeedFigure> {
             coloured("gold", [0.6, 0.45, 0.1], [0.9, 0.75, 0.3], 25.0),
             coloured("chalk", [0.85, 0.85, 0.8], [0.05; 3], 5.0),
         ],
-    });
-    let lobe = |lobe: Lobe, f: f64| {
-        (
-            SeedMaterial {
-                lobe,
-                ..SeedMaterial::grey(0.2, 0.35, 0.7, f)
-            },
-            format!("{} f = {f}", lobe.name()),
-        )
-    };
-    figs.push(SeedFigure {
+    }
+}
+
+/// The grey specular material of row 6 with `lobe` and exponent `f`,
+/// labelled.
+fn lobe_sphere(lobe: Lobe, f: f64) -> (SeedMaterial, String) {
+    (
+        SeedMaterial {
+            lobe,
+            ..SeedMaterial::grey(0.2, 0.35, 0.7, f)
+        },
+        format!("{} f = {f}", lobe.name()),
+    )
+}
+
+/// Row 6: mirror against halfway lobes under `base`.
+fn lobe_row(base: SeedScene) -> SeedFigure {
+    SeedFigure {
         name: "seed_6_mirror_vs_halfway",
         title: "Mirror against halfway lobe: halfway with 4f is close to mirror with f",
         scene: base,
         spheres: vec![
-            lobe(Lobe::Mirror, 10.0),
-            lobe(Lobe::Halfway, 10.0),
-            lobe(Lobe::Halfway, 40.0),
-            lobe(Lobe::Mirror, 50.0),
-            lobe(Lobe::Halfway, 200.0),
+            lobe_sphere(Lobe::Mirror, 10.0),
+            lobe_sphere(Lobe::Halfway, 10.0),
+            lobe_sphere(Lobe::Halfway, 40.0),
+            lobe_sphere(Lobe::Mirror, 50.0),
+            lobe_sphere(Lobe::Halfway, 200.0),
         ],
-    });
-    figs
+    }
 }
 
 /// One row of spheres (`sphere_size` pixels each) with their labels.
