@@ -130,6 +130,28 @@ fn exr_reads_back_with_matching_values() {
     );
 }
 
+/// The same image gives the same EXR bytes: its 64 × 64 tiles (20 here)
+/// are written in increasing order, which the header states, not in the
+/// order the writer's threads finish them.
+#[cfg(feature = "exr")]
+#[test]
+fn exr_files_are_reproducible() {
+    use exr::meta::attribute::LineOrder;
+    let dir = tempfile::tempdir().unwrap();
+    let img = test_image(300, 200);
+    let first = dir.path().join("0.exr");
+    img.write_exr(&first, false).unwrap();
+    let meta = exr::meta::MetaData::read_from_file(&first, false).unwrap();
+    assert_eq!(meta.headers[0].line_order, LineOrder::Increasing);
+    let bytes = std::fs::read(&first).unwrap();
+    for k in 1..6 {
+        let p = dir.path().join(format!("{k}.exr"));
+        img.write_exr(&p, false).unwrap();
+        assert!(std::fs::read(&p).unwrap() == bytes, "write {k} differs");
+    }
+    assert_eq!(Image::read_exr(&first).unwrap(), img);
+}
+
 #[test]
 fn grid_places_panels_in_cells() {
     let a = Image::new(10, 8, [1.0, 0.0, 0.0]);

@@ -199,13 +199,18 @@ impl Image {
     }
 
     /// Writes the image as an OpenEXR file with linear f32 R, G, B channels
-    /// (lossless RLE compression). Refuses an existing file unless `force`.
+    /// (lossless RLE compression, 64 × 64 tiles in increasing order: the
+    /// same image gives the same bytes — in the writer's default, unspecified
+    /// order its threads wrote the tiles as they finished them). Refuses an
+    /// existing file unless `force`.
     ///
     /// # Errors
     /// [`Error::Exists`], [`Error::Io`], or [`Error::Data`] for an empty image.
     #[cfg(feature = "exr")]
     pub fn write_exr(&self, path: &Path, force: bool) -> Result<()> {
-        use exr::prelude::{Image as ExrImage, SpecificChannels, Vec2, WritableImage};
+        use exr::prelude::{
+            Encoding, Image as ExrImage, LineOrder, SpecificChannels, Vec2, WritableImage,
+        };
         self.check_not_empty()?;
         let width = self.width;
         let pixels = &self.pixels;
@@ -213,7 +218,11 @@ impl Image {
             let p = pixels[y * width + x];
             (p[0], p[1], p[2])
         });
-        let image = ExrImage::from_channels((self.width, self.height), channels);
+        let encoding = Encoding {
+            line_order: LineOrder::Increasing,
+            ..Encoding::FAST_LOSSLESS
+        };
+        let image = ExrImage::from_encoded_channels((self.width, self.height), encoding, channels);
         crate::io::write_new_file(path, force, |w| {
             image
                 .write()
