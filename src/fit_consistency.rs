@@ -972,6 +972,54 @@ mod polish_sums {
         }
     }
 
+    /// The tail sums are computed at the first lobe asked for, from an
+    /// octave below its reach: a lobe sharper than that, asked for next,
+    /// gets the first row they cover (beyond its reach, so its pass visits
+    /// the rows in between as diffuse only), and its passes equal those row
+    /// by row; a fresh problem asked for the sharp lobe first ends its
+    /// tail at the lobe's reach.
+    #[test]
+    fn tail_first_computed_for_a_wide_lobe_serves_a_sharp_one() {
+        let s = noisy_phong(9000, 37, 0.05);
+        let free = phong_free();
+        let (wide, sharp) = (4.0, 3000.0);
+        let pr = Problem::<Phong>::new(&s, Metric::L2, mirror_phong(), 1);
+        let first = pr
+            .tail_from(&[&[wide]])
+            .expect("a linear metric's tail")
+            .end;
+        assert_eq!(first, pr.active_end(&[&[wide]]));
+        let end = pr.tail_from(&[&[sharp]]).expect("the same tail").end;
+        let reach = pr.active_end(&[&[sharp]]);
+        assert!(
+            reach < end && end < first,
+            "the sums start between the sharp lobe's reach and the wide one's: \
+             {reach} < {end} < {first}"
+        );
+        let fresh = Problem::<Phong>::new(&s, Metric::L2, mirror_phong(), 1);
+        assert_eq!(fresh.tail_from(&[&[sharp]]).map(|t| t.end), Some(reach));
+        let rows = pr.clone().without_tail();
+        for cov in [false, true] {
+            let x = phong_at(0.3, 0.5, sharp);
+            let got = accumulate_all(&pr, Metric::L2, &x, &free, cov);
+            let want = accumulate_all(&rows, Metric::L2, &x, &free, cov);
+            let scale = want.jtj.amax().max(want.sse);
+            assert!(scale > 0.0);
+            for (a, b) in got
+                .jtj
+                .iter()
+                .chain(got.jtr.iter())
+                .zip(want.jtj.iter().chain(want.jtr.iter()))
+                .chain(std::iter::once((&got.sse, &want.sse)))
+            {
+                assert!(
+                    (a - b).abs() <= 1e-11 * scale,
+                    "cov = {cov}: {a:e} from the tail sums, {b:e} row by row"
+                );
+            }
+        }
+    }
+
     /// The covariance pass counts each lobe's support as
     /// [`Problem::lobe_support`] does (which the test above holds to a plain
     /// count), from a lobe a few samples hold to one wide enough that the

@@ -72,10 +72,25 @@ pub(crate) struct Problem<'a, M: FitModel> {
     order: Vec<usize>,
     /// The shape-independent (diffuse) part of every channel's Gram matrix.
     static_part: Grams,
+    /// The metric the weights are for.
+    metric: Metric,
     /// For the linear metrics, the sums from which the polish adds the
-    /// diffuse-only residuals of the samples no lobe reaches.
-    tail: Tail,
+    /// diffuse-only residuals of the samples no lobe reaches: computed at
+    /// the first [`Problem::tail_from`], from [`TAIL_MARGIN`] buckets below
+    /// the one asked for (an empty `Tail` for a problem that keeps none).
+    tail: std::sync::OnceLock<Tail>,
 }
+
+/// How far below the first boundary asked for the lazily computed tail
+/// sums start: an octave of reach ([`PER_OCTAVE`] boundaries), so a polish
+/// that sharpens its lobe by up to 2× still finds them. (A lobe sharper
+/// still is served too, and exactly: its pass visits the rows between its
+/// reach and the sums' start as rows out of reach, diffuse only. A wider
+/// lobe's boundary is above the first.) The search of a large table runs
+/// on its subsample, so the table's tail is first asked for at the
+/// polish's start: sums from there, not from the first boundary, skip most
+/// of the rows the lobe reaches (47% of the 1M-row Phong table).
+const TAIL_MARGIN: usize = PER_OCTAVE;
 
 /// The samples no lobe reaches, from [`Problem::tail_from`].
 pub(crate) struct TailView<'p> {
@@ -92,7 +107,8 @@ pub(crate) struct TailView<'p> {
     pub below: &'p [CovTail],
 }
 
-/// Per bucket boundary b and channel c, sums over the samples from
+/// Per bucket boundary b (from a first one on) and channel c, sums over
+/// the samples from
 /// `bucket_start[b]` on of ω b0², ω b0 u, ω u² with u = y − r₀(c)·b0 (ω the
 /// metric weight). Centred on a reference diffuse r₀ near the fitted one, the
 /// residual sum Σ ω (ρd b0 − y)² = d² Σω b0² − 2d Σω b0 u + Σω u² with
@@ -100,6 +116,9 @@ pub(crate) struct TailView<'p> {
 /// digit below 10⁻¹⁶·Σ ω y², which on a noiseless table is all of it.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Tail {
+    /// The first bucket boundary the sums cover: `sums[i]` and `cov[i]`
+    /// are from boundary `first + i`.
+    pub first: usize,
     /// r₀ per channel: the diffuse least-squares fit to the quarter of the
     /// samples that lobes reach least.
     pub reference: Vec<f64>,
@@ -667,12 +686,15 @@ impl<'a, M: FitModel> Problem<'a, M> {
             #[cfg(test)]
             order: sorted.order,
             static_part: Vec::new(),
-            tail: Tail::default(),
+            metric,
+            // (`log` keeps no tail: its residual depends on the model value)
+            tail: if metric.is_linear() {
+                std::sync::OnceLock::new()
+            } else {
+                std::sync::OnceLock::from(Tail::default())
+            },
         };
         pr.static_part = pr.diffuse_sums();
-        if metric.is_linear() {
-            pr.tail = pr.tail_sums(metric);
-        }
         pr
     }
 
@@ -680,7 +702,7 @@ impl<'a, M: FitModel> Problem<'a, M> {
     /// row (for the tests that hold those sums to the rows').
     #[cfg(test)]
     pub(crate) fn without_tail(mut self) -> Self {
-        self.tail = Tail::default();
+        self.tail = std::sync::OnceLock::from(Tail::default());
         self
     }
 
@@ -700,11 +722,12 @@ impl<'a, M: FitModel> Problem<'a, M> {
         self.geo.len()
     }
 
-    /// The start of every reach bucket and the tail sums from it on (see
-    /// [`Tail`]), with the reference diffuse, for tests.
+    /// The start of every reach bucket and the tail sums from each (see
+    /// [`Tail`], computed afresh from the first boundary), with the
+    /// reference diffuse, for tests.
     #[cfg(test)]
-    pub(crate) fn tails(&self) -> (&[usize], &Tail) {
-        (&self.bucket_start, &self.tail)
+    pub(crate) fn tails(&self) -> (&[usize], Tail) {
+        (&self.bucket_start, self.tail_sums(self.metric, 0))
     }
 
     /// The diffuse basis at row `k`: 1/π above the horizon, 0 below it.
@@ -752,21 +775,28 @@ impl<'a, M: FitModel> Problem<'a, M> {
 
     /// The first sample no lobe at `shapes` reaches and the tail sums from
     /// there, when the metric is linear.
+    /// The sums are computed at the first call (see [`TAIL_MARGIN`]); a
+    /// later call for a lobe wider than they cover gets the first sample
+    /// they cover, beyond the lobe's reach.
     pub(crate) fn tail_from(&self, shapes: &[&[f64]]) -> Option<TailView<'_>> {
-        if self.tail.sums.is_empty() {
-            return None;
-        }
         let b = if self.lobes == 0 {
             0
         } else {
             self.first_inactive(shapes)
         };
+        let tail = self
+            .tail
+            .get_or_init(|| self.tail_sums(self.metric, b.saturating_sub(TAIL_MARGIN)));
+        if tail.sums.is_empty() {
+            return None;
+        }
+        let b = b.max(tail.first);
         Some(TailView {
             end: self.bucket_start[b],
-            sums: &self.tail.sums[b],
-            reference: &self.tail.reference,
-            cov: &self.tail.cov[b],
-            below: &self.tail.below,
+            sums: &tail.sums[b - tail.first],
+            reference: &tail.reference,
+            cov: &tail.cov[b - tail.first],
+            below: &tail.below,
         })
     }
 
@@ -823,8 +853,9 @@ impl<'a, M: FitModel> Problem<'a, M> {
             #[cfg(test)]
             order: idx.iter().map(|&k| self.order[k]).collect(),
             static_part: Vec::new(),
-            // the subsample is only searched, never polished
-            tail: Tail::default(),
+            metric: self.metric,
+            // the subsample's polishes visit every row
+            tail: std::sync::OnceLock::from(Tail::default()),
         };
         sub.static_part = sub.diffuse_sums();
         sub
@@ -851,7 +882,8 @@ impl<'a, M: FitModel> Problem<'a, M> {
             #[cfg(test)]
             order: self.order.clone(),
             static_part: Vec::new(),
-            tail: Tail::default(),
+            metric: self.metric,
+            tail: std::sync::OnceLock::from(Tail::default()),
         };
         out.static_part = out.diffuse_sums();
         out
@@ -903,22 +935,26 @@ impl<'a, M: FitModel> Problem<'a, M> {
         )
     }
 
-    /// See [`Tail`]: suffix sums over whole buckets, under the linear
-    /// `metric`.
-    fn tail_sums(&self, metric: Metric) -> Tail {
-        // (`log` keeps no tail: its residual depends on the model value)
+    /// See [`Tail`]: suffix sums over whole buckets from boundary `first`
+    /// on, under the linear `metric`.
+    fn tail_sums(&self, metric: Metric, first: usize) -> Tail {
         debug_assert!(metric.is_linear());
-        let (nb, nc, n) = (self.bucket_start.len(), self.channels(), self.len());
+        // (BELOW, the rows below the horizon, is always covered)
+        let first = first.min(BELOW);
+        let (nb, nc, n) = (self.bucket_start.len() - first, self.channels(), self.len());
         let reference = self.tail_reference();
         // one parallel pass over chunks of rows for every channel, each
         // chunk's sums per bucket it overlaps (instead of a pass per channel
         // and bucket, most of them tiny; 5 ms on a 1M-row RGB table)
-        let per_chunk = crate::par::map_each(n.div_ceil(CHUNK), |i| {
-            self.chunk_tail(i * CHUNK..((i + 1) * CHUNK).min(n), metric, &reference)
+        let lo = self.bucket_start[first];
+        let per_chunk = crate::par::map_each((n - lo).div_ceil(CHUNK), |i| {
+            let start = lo + i * CHUNK;
+            self.chunk_tail(start..(start + CHUNK).min(n), metric, &reference)
         });
         let mut sums = vec![vec![[0.0f64; 3]; nc]; nb];
         let mut cov = vec![vec![CovTail::default(); nc]; nb];
         for (b, part) in per_chunk.into_iter().flatten() {
+            let b = b - first;
             for ((s, v), (t, w)) in sums[b].iter_mut().zip(cov[b].iter_mut()).zip(part) {
                 for i in 0..3 {
                     s[i] += t[i];
@@ -928,7 +964,7 @@ impl<'a, M: FitModel> Problem<'a, M> {
         }
         // suffix sums: entry b covers bucket_start[b]..n, and for `cov` up
         // to the horizon (the start of key BELOW), the rows below it apart
-        let below = std::mem::replace(&mut cov[BELOW], vec![CovTail::default(); nc]);
+        let below = std::mem::replace(&mut cov[BELOW - first], vec![CovTail::default(); nc]);
         for b in (0..nb - 1).rev() {
             for c in 0..nc {
                 for i in 0..3 {
@@ -939,6 +975,7 @@ impl<'a, M: FitModel> Problem<'a, M> {
             }
         }
         Tail {
+            first,
             reference,
             sums,
             cov,
