@@ -70,8 +70,10 @@ pub(crate) struct Problem<'a, M: FitModel> {
     /// The table row of each problem row (kept for tests).
     #[cfg(test)]
     order: Vec<usize>,
-    /// The shape-independent (diffuse) part of every channel's Gram matrix.
-    static_part: Grams,
+    /// The shape-independent (diffuse) part of every channel's Gram matrix,
+    /// computed at the first [`Problem::grams`] (the whole table of a large
+    /// fit is searched on its subsample and never asks).
+    static_part: std::sync::OnceLock<Grams>,
     /// The metric the weights are for.
     metric: Metric,
     /// For the linear metrics, the sums from which the polish adds the
@@ -669,7 +671,7 @@ impl<'a, M: FitModel> Problem<'a, M> {
         };
         let y = sorted.columns;
         let w = metric_weights(metric, &wt, &cos_i, &y, floor);
-        let mut pr = Problem {
+        Problem {
             samples,
             mix: M::HAS_LOBE && M::mixes(&opts),
             opts,
@@ -685,7 +687,7 @@ impl<'a, M: FitModel> Problem<'a, M> {
             bucket_start: sorted.bucket_start,
             #[cfg(test)]
             order: sorted.order,
-            static_part: Vec::new(),
+            static_part: std::sync::OnceLock::new(),
             metric,
             // (`log` keeps no tail: its residual depends on the model value)
             tail: if metric.is_linear() {
@@ -693,9 +695,7 @@ impl<'a, M: FitModel> Problem<'a, M> {
             } else {
                 std::sync::OnceLock::from(Tail::default())
             },
-        };
-        pr.static_part = pr.diffuse_sums();
-        pr
+        }
     }
 
     /// This problem without its tail sums, so that every pass visits every
@@ -832,7 +832,7 @@ impl<'a, M: FitModel> Problem<'a, M> {
             .iter()
             .map(|&b| idx.partition_point(|&k| k < b))
             .collect();
-        let mut sub = Problem {
+        Problem {
             samples: self.samples,
             opts: self.opts.clone(),
             lobes: self.lobes,
@@ -852,13 +852,11 @@ impl<'a, M: FitModel> Problem<'a, M> {
             bucket_start,
             #[cfg(test)]
             order: idx.iter().map(|&k| self.order[k]).collect(),
-            static_part: Vec::new(),
+            static_part: std::sync::OnceLock::new(),
             metric: self.metric,
             // the subsample's polishes visit every row
             tail: std::sync::OnceLock::from(Tail::default()),
-        };
-        sub.static_part = sub.diffuse_sums();
-        sub
+        }
     }
 
     /// This problem with its values and metric weights replaced, per
@@ -866,7 +864,7 @@ impl<'a, M: FitModel> Problem<'a, M> {
     /// a non-linear metric becomes when linearised at a model. Only its
     /// Gram sums are used (it is searched, never polished).
     pub fn with_targets(&self, y: Vec<Vec<f64>>, w: Vec<Vec<f64>>) -> Problem<'a, M> {
-        let mut out = Problem {
+        Problem {
             samples: self.samples,
             opts: self.opts.clone(),
             lobes: self.lobes,
@@ -881,12 +879,10 @@ impl<'a, M: FitModel> Problem<'a, M> {
             bucket_start: self.bucket_start.clone(),
             #[cfg(test)]
             order: self.order.clone(),
-            static_part: Vec::new(),
+            static_part: std::sync::OnceLock::new(),
             metric: self.metric,
             tail: std::sync::OnceLock::from(Tail::default()),
-        };
-        out.static_part = out.diffuse_sums();
-        out
+        }
     }
 
     /// The diffuse (b0, y) parts of every channel's Gram matrix.
@@ -1207,7 +1203,8 @@ impl<'a, M: FitModel> Problem<'a, M> {
                 move || self.accumulate_range(prepared, 0..n),
             )
         };
-        add(dynamic, self.static_part.clone())
+        let diffuse = self.static_part.get_or_init(|| self.diffuse_sums());
+        add(dynamic, diffuse.clone())
     }
 
     /// The model's prediction R for every channel at samples `range`:
