@@ -295,9 +295,12 @@ struct Group {
 impl Group {
     #[inline(always)]
     fn of<M: FitModel>(pr: &Problem<'_, M>, c: usize, rows: std::ops::Range<usize>) -> Group {
+        // (a loop of constant length with a select: a loop over the rows
+        // and `Problem::b0`'s branch cost 30 instructions a group)
         let mut b0 = [0.0; LANES];
-        for (b, k) in b0.iter_mut().zip(rows.clone()) {
-            *b = pr.b0(k);
+        for (lane, b) in b0.iter_mut().enumerate() {
+            let k = rows.start + lane;
+            *b = if k < rows.end { pr.b0(k) } else { 0.0 };
         }
         Group {
             w: lanes_of(&pr.wt, rows.clone(), 0.0),
@@ -358,6 +361,20 @@ impl Stage {
             let [db0, db1, db2] = &mut self.db[l];
             let (da0, da1, da2) = (&mut da0[..end], &mut da1[..end], &mut da2[..end]);
             let (db0, db1, db2) = (&mut db0[..end], &mut db1[..end], &mut db2[..end]);
+            if !pr.mix && n == 1 {
+                // one shape coordinate and no mix part (Phong, Blinn–Phong):
+                // only A and ∂A are stored, the other parts stay the 0 of
+                // `Stage::new` (the mix part B of a model without one is 0;
+                // the 1M-row Phong fit: 425.0M instructions, now 417.7M)
+                for (i, g) in geo.iter().enumerate().take(end) {
+                    let mut d = [[0.0f64; 2]; 3];
+                    [a[i], _] = M::lobe_grad(&opts, g, shape, &mut d);
+                    da0[i] = d[0][0];
+                }
+                a[len..end].fill(0.0);
+                da0[len..end].fill(0.0);
+                continue;
+            }
             for (i, g) in geo.iter().enumerate().take(end) {
                 let mut d = [[0.0f64; 2]; 3];
                 [a[i], b[i]] = M::lobe_grad(&opts, g, shape, &mut d);
@@ -406,7 +423,12 @@ fn group_rows<const QN: usize, const ONE: bool>(
     for l in 0..lobes {
         for lane in 0..LANES {
             let i = i0 + lane;
-            let v = st.a[l][i] + t * st.b[l][i];
+            // (no mix with `ONE`: t = 0 and B is not read)
+            let v = if ONE {
+                st.a[l][i]
+            } else {
+                st.a[l][i] + t * st.b[l][i]
+            };
             r[lane] += rs[l][c] * v;
             jv[1 + l][lane] = v;
             dmix[lane] += rs[l][c] * st.b[l][i];
@@ -417,7 +439,11 @@ fn group_rows<const QN: usize, const ONE: bool>(
         let sc = rs[lobe][c];
         for lane in 0..LANES {
             let i = i0 + lane;
-            jv[1 + lobes + ai][lane] = sc * (st.da[lobe][ax.j][i] + t * st.db[lobe][ax.j][i]);
+            jv[1 + lobes + ai][lane] = if ONE {
+                sc * st.da[lobe][ax.j][i]
+            } else {
+                sc * (st.da[lobe][ax.j][i] + t * st.db[lobe][ax.j][i])
+            };
         }
     }
     if !ONE && lay.mix {
