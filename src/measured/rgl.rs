@@ -246,7 +246,7 @@ impl<'a> Cursor<'a> {
 
     /// Reads the header of field `n` and copies its data out of the file;
     /// `fields` are the fields before it (whose names it must not repeat).
-    fn field(&mut self, n: usize, fields: &[Field]) -> Result<Field> {
+    fn read_field(&mut self, n: usize, fields: &[Field]) -> Result<Field> {
         let path = self.path;
         let start = self.at as u64;
         let len = usize::from(self.u16(&format!("field {n}'s name length"))?);
@@ -346,7 +346,7 @@ impl TensorFile {
         let count = c.field_count()?;
         let mut fields: Vec<Field> = Vec::with_capacity(count);
         for n in 0..count {
-            let field = c.field(n, &fields)?;
+            let field = c.read_field(n, &fields)?;
             fields.push(field);
         }
         Ok(TensorFile { fields })

@@ -35,9 +35,10 @@ pub const LOCUS_LABELS_NM: [f64; 13] = [
 const X_RANGE: (f64, f64) = (-0.02, 0.85);
 /// The y range of the axes.
 const Y_RANGE: (f64, f64) = (-0.02, 0.90);
-/// Fill cell size in xy: fine in the PNG, coarse in the SVG (which keeps
-/// one element per cell).
+/// Fill cell size in xy in the PNG: fine.
 const CELL_PNG: f64 = 0.005;
+/// Fill cell size in xy in the SVG: coarser than [`CELL_PNG`], as the SVG
+/// keeps one element per cell.
 const CELL_SVG: f64 = 0.015;
 
 /// True when `p` lies inside the closed polygon `poly` (even–odd rule).

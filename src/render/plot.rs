@@ -106,9 +106,9 @@ fn figure_svg(fig: &impl Figure, text: bool) -> Result<String, String> {
     let mut s = String::new();
     {
         let root = SVGBackend::with_string(&mut s, (w, h)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        root.fill(&WHITE).map_err(draw_err)?;
         fig.draw(&root, text)?;
-        root.present().map_err(|e| e.to_string())?;
+        root.present().map_err(draw_err)?;
     }
     Ok(s)
 }
@@ -203,7 +203,7 @@ impl Figure for ErrorTimeFigure<'_> {
         }
         let mut chart = b
             .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
-            .map_err(|e| e.to_string())?;
+            .map_err(draw_err)?;
         {
             let mut mesh = chart.configure_mesh();
             if text {
@@ -214,7 +214,7 @@ impl Figure for ErrorTimeFigure<'_> {
             } else {
                 mesh.disable_x_axis().disable_y_axis();
             }
-            mesh.draw().map_err(|e| e.to_string())?;
+            mesh.draw().map_err(draw_err)?;
         }
         let clamp = |(t, e): (f64, f64)| (t.max(x0), e.clamp(y0, y1));
         for (i, r) in self.reports.iter().enumerate() {
@@ -226,11 +226,11 @@ impl Figure for ErrorTimeFigure<'_> {
             let ann = if self.traces && pts.len() > 1 {
                 chart
                     .draw_series(LineSeries::new(pts.clone(), col.stroke_width(2)))
-                    .map_err(|e| e.to_string())?
+                    .map_err(draw_err)?
             } else {
                 chart
                     .draw_series(std::iter::once(Circle::new(last, 6, col.filled())))
-                    .map_err(|e| e.to_string())?
+                    .map_err(draw_err)?
             };
             if text {
                 ann.label(fit_label(r)).legend(move |(x, y)| {
@@ -239,7 +239,7 @@ impl Figure for ErrorTimeFigure<'_> {
             }
             chart
                 .draw_series(std::iter::once(Circle::new(last, 5, col.filled())))
-                .map_err(|e| e.to_string())?;
+                .map_err(draw_err)?;
         }
         if text && !self.reports.is_empty() {
             chart
@@ -249,7 +249,7 @@ impl Figure for ErrorTimeFigure<'_> {
                 .border_style(BLACK)
                 .label_font((font::FAMILY, 14))
                 .draw()
-                .map_err(|e| e.to_string())?;
+                .map_err(draw_err)?;
         }
         Ok(())
     }
@@ -537,7 +537,6 @@ impl Figure for PolarFigure<'_> {
         root: &DrawingArea<DB, Shift>,
         text: bool,
     ) -> Result<(), String> {
-        let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
         let (head, body) = root.split_vertically(36);
         if text {
             let title = match self.scale {
@@ -554,7 +553,7 @@ impl Figure for PolarFigure<'_> {
                     18,
                 ),
             )
-            .map_err(e)?;
+            .map_err(draw_err)?;
         }
         let (body, foot) = body.split_vertically(PANEL_H * self.rows() as u32);
         let panels = body.split_evenly((self.rows(), self.cols()));
@@ -574,10 +573,10 @@ impl Figure for PolarFigure<'_> {
                         vec![(x, y), (x + 24, y)],
                         col.stroke_width(3),
                     ))
-                    .map_err(e)?;
+                    .map_err(draw_err)?;
                 } else {
                     foot.draw(&Circle::new((x + 12, y), 3, col.filled()))
-                        .map_err(e)?;
+                        .map_err(draw_err)?;
                 }
                 foot.draw_text(
                     &label,
@@ -586,7 +585,7 @@ impl Figure for PolarFigure<'_> {
                         .pos(Pos::new(HPos::Left, VPos::Center)),
                     (x + 32, y),
                 )
-                .map_err(e)?;
+                .map_err(draw_err)?;
             }
         }
         Ok(())

@@ -839,26 +839,31 @@ impl Doc<'_> {
             let _ = writeln!(s, "{l}  ");
         }
         let _ = writeln!(s, "\n## Fits\n");
-        let _ = writeln!(s, "| {} |", HEADERS.join(" | "));
-        let _ = writeln!(s, "|{}", "---|".repeat(HEADERS.len()));
-        for row in self.rows() {
-            let cells: Vec<String> = row.iter().map(|c| md_escape(c)).collect();
-            let _ = writeln!(s, "| {} |", cells.join(" | "));
-        }
+        md_table(&mut s, &HEADERS, self.rows());
         let _ = writeln!(
             s,
             "\nRank by metric RMSE. RMSE and max abs error are on R in 1/sr; relative RMSE is RMSE over the RMS of the data.\n"
         );
         if let Some((head, rows)) = self.energy_rows() {
             let _ = writeln!(s, "## Energy\n");
-            let _ = writeln!(s, "| {} |", head.join(" | "));
-            let _ = writeln!(s, "|{}", "---|".repeat(head.len()));
-            for row in rows {
-                let cells: Vec<String> = row.iter().map(|c| md_escape(c)).collect();
-                let _ = writeln!(s, "| {} |", cells.join(" | "));
-            }
+            md_table(&mut s, &head, rows);
             let _ = writeln!(s, "\n{}\n", self.energy_text());
         }
+        self.markdown_figures(&mut s);
+        self.markdown_colours(&mut s);
+        let notes = self.notes();
+        if !notes.is_empty() {
+            let _ = writeln!(s, "\n## Notes\n");
+            for n in notes {
+                let _ = writeln!(s, "- {n}");
+            }
+        }
+        s
+    }
+
+    /// The markdown report's figures: error against run time, the
+    /// incidence-plane slices and the spheres.
+    fn markdown_figures(&self, s: &mut String) {
         let _ = writeln!(s, "## Error against run time\n");
         let _ = writeln!(
             s,
@@ -891,39 +896,37 @@ impl Doc<'_> {
             let _ = write!(s, ", [EXR]({}.exr)", r.stem);
             let _ = writeln!(s);
         }
-        if !self.colours.is_empty() {
-            let _ = writeln!(s, "\n## Colours of the fitted coefficients\n");
-            let _ = writeln!(
-                s,
-                "Reflectance spectra ρd(λ), ρs(λ) under D65 as sRGB (white: Y = 1; clipped to the gamut where marked).\n"
-            );
-            let _ = writeln!(
-                s,
-                "![coefficient colours](colours.png) (each fit: ρd left, ρs right)\n"
-            );
-            let _ = writeln!(
-                s,
-                "![chromaticity diagram](chromaticity.png) ([SVG](chromaticity.svg)): the CIE 1931 xy chromaticities of the coefficients above, with the spectral locus, the sRGB gamut and the D65 white point.\n"
-            );
-            let _ = writeln!(s, "| fit | ρd | ρs |\n|---|---|---|");
-            for c in &self.colours {
-                let _ = writeln!(
-                    s,
-                    "| {} | {} | {} |",
-                    md_escape(&c.label),
-                    colour_cell(&c.rho_d),
-                    c.rho_s.as_ref().map_or("–".to_string(), colour_cell)
-                );
-            }
+    }
+
+    /// The markdown report's colours of the fitted coefficients (none for
+    /// a fit without them).
+    fn markdown_colours(&self, s: &mut String) {
+        if self.colours.is_empty() {
+            return;
         }
-        let notes = self.notes();
-        if !notes.is_empty() {
-            let _ = writeln!(s, "\n## Notes\n");
-            for n in notes {
-                let _ = writeln!(s, "- {n}");
-            }
+        let _ = writeln!(s, "\n## Colours of the fitted coefficients\n");
+        let _ = writeln!(
+            s,
+            "Reflectance spectra ρd(λ), ρs(λ) under D65 as sRGB (white: Y = 1; clipped to the gamut where marked).\n"
+        );
+        let _ = writeln!(
+            s,
+            "![coefficient colours](colours.png) (each fit: ρd left, ρs right)\n"
+        );
+        let _ = writeln!(
+            s,
+            "![chromaticity diagram](chromaticity.png) ([SVG](chromaticity.svg)): the CIE 1931 xy chromaticities of the coefficients above, with the spectral locus, the sRGB gamut and the D65 white point.\n"
+        );
+        let _ = writeln!(s, "| fit | ρd | ρs |\n|---|---|---|");
+        for c in &self.colours {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} |",
+                md_escape(&c.label),
+                colour_cell(&c.rho_d),
+                c.rho_s.as_ref().map_or("–".to_string(), colour_cell)
+            );
         }
-        s
     }
 
     /// The HTML report.
@@ -1046,6 +1049,22 @@ impl Doc<'_> {
             }
             let _ = writeln!(s, "</ul>");
         }
+    }
+}
+
+/// A markdown table into `s`: the header `head`, its rule, and one line
+/// per row of `rows` with each cell escaped.
+fn md_table<H: AsRef<str>, R: IntoIterator<Item = String>>(
+    s: &mut String,
+    head: &[H],
+    rows: impl IntoIterator<Item = R>,
+) {
+    let head: Vec<&str> = head.iter().map(AsRef::as_ref).collect();
+    let _ = writeln!(s, "| {} |", head.join(" | "));
+    let _ = writeln!(s, "|{}", "---|".repeat(head.len()));
+    for row in rows {
+        let cells: Vec<String> = row.into_iter().map(|c| md_escape(&c)).collect();
+        let _ = writeln!(s, "| {} |", cells.join(" | "));
     }
 }
 
