@@ -8,11 +8,12 @@ use std::process::ExitCode;
 
 mod cli;
 
-/// The binary's allocator (feature `mimalloc`, on with `cli`): one arena on
-/// transparent huge pages, reused after a free, where the system allocator
-/// gives large blocks back to the kernel and faults in fresh 4 KiB pages.
-/// The 1M-row Phong fit in a fresh process: 0.0748 → 0.0607 s (median of 15
-/// alternated runs, README "Speed").
+/// The binary's allocator (feature `mimalloc`, on with `cli`): one arena,
+/// reused after a free, where the system allocator gives large blocks back
+/// to the kernel and faults in fresh pages. The 1M-row Phong fit in a fresh
+/// process: 0.0748 → 0.0607 s (median of 15 alternated runs). Built without
+/// transparent huge pages (`no_thp`, see Cargo.toml): fit after a SciPy run
+/// 35.5 → 22.0 ms (medians of 6 alternated runs, README "Measured numbers").
 #[cfg(feature = "mimalloc")]
 #[global_allocator]
 static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
