@@ -48,10 +48,16 @@ pub fn dir_to_spherical(w: DVec3) -> (f64, f64) {
 #[inline]
 #[must_use]
 pub fn horizon_cos(theta: f64) -> f64 {
+    apply_horizon(theta, theta.cos())
+}
+
+/// [`horizon_cos`] from cos θ already computed.
+#[inline]
+fn apply_horizon(theta: f64, cos_theta: f64) -> f64 {
     if theta.abs() >= FRAC_PI_2 {
-        theta.cos().min(0.0)
+        cos_theta.min(0.0)
     } else {
-        theta.cos()
+        cos_theta
     }
 }
 
@@ -60,8 +66,10 @@ pub fn horizon_cos(theta: f64) -> f64 {
 #[inline]
 #[must_use]
 pub fn spherical_to_dir_horizon(theta: f64, phi: f64) -> DVec3 {
+    // cos θ once: the sine and cosine of `sin_cos` are those of `sin` and
+    // `cos` (the loader's 1M-row tables computed it twice)
     let mut w = spherical_to_dir(theta, phi);
-    w.z = horizon_cos(theta);
+    w.z = apply_horizon(theta, w.z);
     w
 }
 
@@ -265,5 +273,34 @@ mod tests {
         assert!(horizon_cos(FRAC_PI_2 - 1e-9) > 0.0);
         assert!(horizon_cos(2.0) < 0.0);
         assert_eq!(spherical_to_dir_horizon(FRAC_PI_2, 0.3).z, 0.0);
+    }
+
+    /// The direction's z, taken from `sin_cos`, is `horizon_cos` to the
+    /// bit (θ across [0, π], the horizon and its neighbours among them), and
+    /// x and y are those of `spherical_to_dir`.
+    #[test]
+    fn horizon_direction_is_horizon_cos_to_the_bit() {
+        let mut rng = rand::rngs::StdRng::seed_from_u64(29);
+        let edges = [
+            0.0,
+            1e-300,
+            FRAC_PI_2,
+            FRAC_PI_2.next_down(),
+            FRAC_PI_2.next_up(),
+            PI,
+        ];
+        let random = (0..100_000).map(|_| rng.random_range(0.0..PI));
+        for theta in edges.into_iter().chain(random) {
+            let phi = theta * 7.0 % TAU;
+            let (w, plain) = (
+                spherical_to_dir_horizon(theta, phi),
+                spherical_to_dir(theta, phi),
+            );
+            assert_eq!(w.z.to_bits(), horizon_cos(theta).to_bits(), "θ = {theta:e}");
+            assert_eq!(
+                (w.x.to_bits(), w.y.to_bits()),
+                (plain.x.to_bits(), plain.y.to_bits())
+            );
+        }
     }
 }
