@@ -54,22 +54,32 @@ impl DirectionPairs {
             phi_i.len() == n && theta_v.len() == n && phi_v.len() == n,
             "angle columns differ in length"
         );
-        // the trigonometry in parallel (with the `parallel` feature), then
-        // one pass to split the rows into columns
-        let rows = crate::par::map_collect(n, |k| {
-            let a = spherical_to_dir_horizon(theta_i[k], phi_i[k]);
-            let b = spherical_to_dir_horizon(theta_v[k], phi_v[k]);
-            [a.x, a.y, a.z, b.x, b.y, b.z]
+        // the trigonometry in parallel chunks (with the `parallel` feature),
+        // written to the columns in place
+        let mut p = Self {
+            wi_x: vec![0.0; n],
+            wi_y: vec![0.0; n],
+            wi_z: vec![0.0; n],
+            wv_x: vec![0.0; n],
+            wv_y: vec![0.0; n],
+            wv_z: vec![0.0; n],
+        };
+        let cols = [
+            &mut p.wi_x[..],
+            &mut p.wi_y[..],
+            &mut p.wi_z[..],
+            &mut p.wv_x[..],
+            &mut p.wv_y[..],
+            &mut p.wv_z[..],
+        ];
+        crate::par::fill_columns(cols, 1 << 13, |start, [ix, iy, iz, vx, vy, vz]| {
+            for (j, k) in (start..start + ix.len()).enumerate() {
+                let a = spherical_to_dir_horizon(theta_i[k], phi_i[k]);
+                let b = spherical_to_dir_horizon(theta_v[k], phi_v[k]);
+                (ix[j], iy[j], iz[j]) = (a.x, a.y, a.z);
+                (vx[j], vy[j], vz[j]) = (b.x, b.y, b.z);
+            }
         });
-        let mut p = Self::with_capacity(n);
-        for r in rows {
-            p.wi_x.push(r[0]);
-            p.wi_y.push(r[1]);
-            p.wi_z.push(r[2]);
-            p.wv_x.push(r[3]);
-            p.wv_y.push(r[4]);
-            p.wv_z.push(r[5]);
-        }
         p
     }
 

@@ -80,6 +80,54 @@ where
     }
 }
 
+/// Fills `K` columns of one length chunk by chunk: `f(start, chunks)`
+/// writes the rows `start..start + len` of every column, `chunks[k]` being
+/// column `k`'s (chunks in parallel when enabled). For a table built column
+/// by column without a temporary of rows.
+///
+/// # Panics
+/// When the columns differ in length.
+pub fn fill_columns<const K: usize, F>(mut cols: [&mut [f64]; K], chunk: usize, f: F)
+where
+    F: Fn(usize, [&mut [f64]; K]) + Sync + Send,
+{
+    let n = cols.first().map_or(0, |c| c.len());
+    assert!(
+        cols.iter().all(|c| c.len() == n),
+        "columns differ in length"
+    );
+    let chunk = chunk.max(1);
+    #[cfg(feature = "parallel")]
+    {
+        if n > chunk {
+            rayon::scope(|s| {
+                let f = &f;
+                for start in (0..n).step_by(chunk) {
+                    let heads = split_front(&mut cols, chunk.min(n - start));
+                    s.spawn(move |_| f(start, heads));
+                }
+            });
+            return;
+        }
+    }
+    for start in (0..n).step_by(chunk) {
+        let heads = split_front(&mut cols, chunk.min(n - start));
+        f(start, heads);
+    }
+}
+
+/// The first `take` rows of every column, split off the front of `cols`.
+fn split_front<'a, const K: usize>(
+    cols: &mut [&'a mut [f64]; K],
+    take: usize,
+) -> [&'a mut [f64]; K] {
+    std::array::from_fn(|k| {
+        let (head, tail) = std::mem::take(&mut cols[k]).split_at_mut(take);
+        cols[k] = tail;
+        head
+    })
+}
+
 /// Applies `f` to consecutive chunks of `0..n` (in parallel when enabled)
 /// and combines the results with `combine` in chunk order; `empty` is the
 /// neutral value. The order is fixed, whatever the threads' schedule, so a
@@ -118,7 +166,44 @@ where
 
 #[cfg(test)]
 mod tests {
-    use super::chunked_reduce;
+    use super::{chunked_reduce, fill_columns};
+
+    /// Every row of every column is written once, with the row's own
+    /// index, for lengths below, at and above a chunk and for none.
+    #[test]
+    fn fill_columns_writes_each_row_once_in_its_column() {
+        for (n, chunk) in [
+            (0, 64),
+            (5, 64),
+            (64, 64),
+            (65, 64),
+            (100_003, 1000),
+            (9, 0),
+        ] {
+            let (mut a, mut b, mut c) = (vec![-1.0; n], vec![-1.0; n], vec![-1.0; n]);
+            fill_columns(
+                [&mut a[..], &mut b[..], &mut c[..]],
+                chunk,
+                |start, [x, y, z]| {
+                    assert!(x.len() == y.len() && y.len() == z.len() && !x.is_empty());
+                    for j in 0..x.len() {
+                        let k = (start + j) as f64;
+                        x[j] += 1.0 + k;
+                        y[j] += 1.0 + 2.0 * k;
+                        z[j] += 1.0 + 3.0 * k;
+                    }
+                },
+            );
+            for k in 0..n {
+                let kf = k as f64;
+                assert_eq!(
+                    (a[k], b[k], c[k]),
+                    (kf, 2.0 * kf, 3.0 * kf),
+                    "n = {n}, row {k}"
+                );
+            }
+        }
+    }
 
     /// Chunk sums combined in chunk order, from 0, whatever the schedule:
     /// on values whose sum depends on the order of its additions (sizes
