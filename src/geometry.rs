@@ -66,8 +66,8 @@ fn apply_horizon(theta: f64, cos_theta: f64) -> f64 {
 #[inline]
 #[must_use]
 pub fn spherical_to_dir_horizon(theta: f64, phi: f64) -> DVec3 {
-    // cos θ once: the sine and cosine of `sin_cos` are those of `sin` and
-    // `cos` (the loader's 1M-row tables computed it twice)
+    // the horizon rule on the cos θ of `sin_cos`, which is `cos`'s own
+    // (the test `horizon_direction_is_horizon_cos_to_the_bit`)
     let mut w = spherical_to_dir(theta, phi);
     w.z = apply_horizon(theta, w.z);
     w
